@@ -1,0 +1,33 @@
+"""granpack: a discrete packing model of grains in a vertical column.
+
+The model of Jiang, Wu, Sun, Xie and Yang, "A Discrete Packing Model of Granular
+Material Confined in a Vertical Column": contact forces pass down layer by layer,
+border particles lose load to wall friction, and the base pressure saturates.
+
+SI units throughout, angles in degrees where a person types them.
+"""
+
+from .geometry import Column2D
+from .meanfield import (
+    MeanField3D,
+    attenuation,
+    border_rate,
+    saturation_coefficients,
+    saturation_pressure,
+)
+from .network import BaseCurve, Network2D, base_curve, solve_network
+from .validation import ModelLimitError
+
+__all__ = [
+    "BaseCurve",
+    "Column2D",
+    "MeanField3D",
+    "ModelLimitError",
+    "Network2D",
+    "attenuation",
+    "base_curve",
+    "border_rate",
+    "saturation_coefficients",
+    "saturation_pressure",
+    "solve_network",
+]

@@ -1,0 +1,108 @@
+"""Input checks shared by every public function.
+
+Each check names the parameter and its valid range in the message, so that a caller
+(or the app's status line) can show it as it is. Booleans are refused as numbers:
+``True`` is an ``int`` to Python but never a meaningful particle count or angle.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+import numpy as np
+
+
+class ModelLimitError(ValueError):
+    """The inputs are valid numbers but lie at or past a limit of the model itself.
+
+    Raised, for instance, when a stacking angle plus the internal friction angle
+    reaches 90 degrees (the two supports of a particle become parallel) or when the
+    wall friction angle reaches it (a border particle would pull on its neighbour).
+    """
+
+
+def _interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
+    left = "(" if lo_open else "["
+    right = ")" if hi_open else "]"
+    return f"{left}{lo:g}, {hi:g}{right}"
+
+
+def check_real(
+    name: str,
+    value: object,
+    lo: float = -math.inf,
+    hi: float = math.inf,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+) -> float:
+    """Return ``value`` as a float, or raise naming ``name`` and its range.
+
+    Raises
+    ------
+    TypeError
+        ``value`` is not a real number (a string, a bool, None, an array).
+    ValueError
+        ``value`` is nan, infinite, or outside the interval.
+    """
+    suffix = f" {unit}" if unit else ""
+    rng = _interval(lo, hi, lo_open, hi_open)
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
+        raise TypeError(
+            f"{name} must be a real number in {rng}{suffix}; got {type(value).__name__} {value!r}"
+        )
+    x = float(value)
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be a finite number in {rng}{suffix}; got {x}")
+    below = x <= lo if lo_open else x < lo
+    above = x >= hi if hi_open else x > hi
+    if below or above:
+        raise ValueError(f"{name} must lie in {rng}{suffix}; got {x:g}")
+    return x
+
+
+def check_int(name: str, value: object, lo: int, hi: int) -> int:
+    """Return ``value`` as an int in ``[lo, hi]``, or raise naming ``name`` and its range."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+        raise TypeError(
+            f"{name} must be a whole number in [{lo}, {hi}]; got {type(value).__name__} {value!r}"
+        )
+    n = int(value)
+    if not lo <= n <= hi:
+        raise ValueError(f"{name} must lie in [{lo}, {hi}]; got {n}")
+    return n
+
+
+def check_choice(name: str, value: object, choices: tuple[str, ...]) -> str:
+    """Return ``value`` if it is one of ``choices``, or raise naming them."""
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be one of {choices}; got {type(value).__name__} {value!r}")
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {choices}; got {value!r}")
+    return value
+
+
+def check_array(
+    name: str,
+    value: object,
+    lo: float = -math.inf,
+    hi: float = math.inf,
+    *,
+    lo_open: bool = False,
+    unit: str = "",
+) -> np.ndarray:
+    """Return ``value`` as a float array with every entry finite and in ``[lo, hi]``."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a real number or array of them; got {value!r}") from exc
+    suffix = f" {unit}" if unit else ""
+    rng = _interval(lo, hi, lo_open, False)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, in {rng}{suffix}; got a nan or inf")
+    below = arr <= lo if lo_open else arr < lo
+    if np.any(below) or np.any(arr > hi):
+        raise ValueError(f"{name} must lie in {rng}{suffix}; got {arr.min():g} .. {arr.max():g}")
+    return arr
