@@ -7,7 +7,9 @@ border particles lose load to wall friction, and the base pressure saturates.
 SI units throughout, angles in degrees where a person types them.
 """
 
+from . import data
 from .geometry import Column2D
+from .janssen import fit_janssen_k, janssen_pressure, janssen_saturation, k_en1991, k_jaky
 from .meanfield import (
     MeanField3D,
     attenuation,
@@ -27,6 +29,12 @@ __all__ = [
     "attenuation",
     "base_curve",
     "border_rate",
+    "data",
+    "fit_janssen_k",
+    "janssen_pressure",
+    "janssen_saturation",
+    "k_en1991",
+    "k_jaky",
     "saturation_coefficients",
     "saturation_pressure",
     "solve_network",

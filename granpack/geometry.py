@@ -22,11 +22,8 @@ from functools import cached_property
 
 import numpy as np
 
+from .constants import GLASS_DENSITY, STANDARD_GRAVITY
 from .validation import ModelLimitError, check_int, check_real
-
-#: Glass: soda-lime glass beads, the usual grains of silo experiments.
-GLASS_DENSITY = 2500.0  # kg/m^3
-STANDARD_GRAVITY = 9.81  # m/s^2
 
 #: Largest relative radius spread: below 0.5 every pair of neighbouring layers still
 #: meets (r_i + r_{i+1} > r_m); 0.4 keeps stacking angles above 44 degrees.

@@ -22,11 +22,10 @@ from dataclasses import KW_ONLY, dataclass
 
 import numpy as np
 
+from .constants import GLASS_BULK_DENSITY, STANDARD_GRAVITY
 from .validation import ModelLimitError, check_int, check_real
 
 SQRT3 = math.sqrt(3.0)
-#: Bulk density of a random pack of glass beads, kg/m^3 (packing fraction 0.6 of 2500).
-GLASS_BULK_DENSITY = 1500.0
 
 
 def attenuation(theta: float, eps: float, phi: float) -> tuple[float, float]:
@@ -157,7 +156,7 @@ class MeanField3D:
     k_r: float = 1.0
     k_n: float | None = None
     rho: float = GLASS_BULK_DENSITY
-    g: float = 9.81
+    g: float = STANDARD_GRAVITY
     approx: bool = False
 
     def __post_init__(self) -> None:

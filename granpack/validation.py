@@ -94,6 +94,8 @@ def check_array(
     unit: str = "",
 ) -> np.ndarray:
     """Return ``value`` as a float array with every entry finite and in ``[lo, hi]``."""
+    if isinstance(value, str | bytes) or np.asarray(value).dtype.kind in "USOb":
+        raise TypeError(f"{name} must be a real number or array of them; got {value!r}")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
