@@ -29,6 +29,10 @@ from .validation import ModelLimitError, check_int, check_real
 #: meets (r_i + r_{i+1} > r_m); 0.4 keeps stacking angles above 44 degrees.
 MAX_SPREAD = 0.4
 MAX_M = 100_000
+#: Angles closer than this to a limit of the model count as on it, degrees: a stacking
+#: angle of 60 degrees comes out of arccos as 60 + 1e-14, and phi = 60 must still be
+#: refused against it.
+LIMIT_TOLERANCE = 1e-9
 MAX_LAYERS = 10_000_000
 
 
@@ -107,21 +111,21 @@ class Column2D:
         Raises
         ------
         ModelLimitError
-            If ``theta_i + eps >= 90`` degrees for some row: the two supports of an
-            internal particle become parallel (eq. 7's divisor sin(gamma3 + gamma4 + 2 eps)
-            vanishes); or if ``phi >= theta_i + eps``: a border particle would pass a
-            negative force on (eq. 5's factor sin(theta_i + eps - phi)).
+            If ``theta_i + eps >= 90`` degrees (to within ``LIMIT_TOLERANCE``) for some
+            row: the two supports of an internal particle become parallel (eq. 7's
+            divisor sin(gamma3 + gamma4 + 2 eps) vanishes); or if ``phi >= theta_i + eps``:
+            a border particle would pass a negative force on (eq. 5's sin(theta_i + eps - phi)).
         """
         theta = np.degrees(self.theta)
         top = float(theta.max()) + self.eps
-        if top >= 90.0:
+        if top >= 90.0 - LIMIT_TOLERANCE:
             raise ModelLimitError(
                 f"theta + eps must stay below 90 degrees (the supports of a particle become "
                 f"parallel); this packing has theta up to {theta.max():.6g} degrees, so eps "
                 f"must be below {90.0 - theta.max():.6g}; got eps = {self.eps:g}"
             )
         low = float(theta.min()) + self.eps
-        if self.phi >= low:
+        if self.phi >= low - LIMIT_TOLERANCE:
             raise ModelLimitError(
                 f"phi must stay below theta + eps = {low:.6g} degrees (else a border particle "
                 f"pulls on its neighbour, eq. 5); got phi = {self.phi:g}"

@@ -55,8 +55,14 @@ def attenuation(theta: float, eps: float, phi: float) -> tuple[float, float]:
             f"phi must stay below theta + eps = {theta + eps:g} degrees (else p <= 0, eq. 11); "
             f"got phi = {phi:g}"
         )
+    u, v = _wall_ratios(theta, eps, phi)
+    return 1.0 - u, 1.0 - v
+
+
+def _wall_ratios(theta: float, eps: float, phi: float) -> tuple[float, float]:
+    """``(1 - p, 1 - q)`` of eq. (11), without the cancellation of forming p and q first."""
     t, tp = math.tan(math.radians(theta + eps)), math.tan(math.radians(phi))
-    return 1.0 - tp / t, 1.0 - tp / (t + tp)
+    return tp / t, tp / (t + tp)
 
 
 def border_rate(R: float, r_a: float, r_m: float, approx: bool = False) -> float:
@@ -95,7 +101,7 @@ def _delta(R: float, r_a: float, r_m: float, approx: bool) -> float:
     if not isinstance(approx, bool):
         raise TypeError(f"approx must be True or False; got {approx!r}")
     delta = R / r_m if approx else (R - r_a) / r_m
-    if delta < SQRT3:
+    if delta < SQRT3 * (1.0 - 1e-12):  # a container of exactly delta = sqrt(3) may round below
         raise ModelLimitError(
             f"the section filling coefficient delta = {'R' if approx else '(R - r_a)'} / r_m "
             f"must be at least sqrt(3) = 1.732 (else the border rate eta exceeds 1, eq. 18); "
@@ -105,7 +111,7 @@ def _delta(R: float, r_a: float, r_m: float, approx: bool) -> float:
 
 
 def _border_rate(delta: float) -> float:
-    return 6.0 / (SQRT3 * delta + 3.0)
+    return min(1.0, 6.0 / (SQRT3 * delta + 3.0))
 
 
 def geometric_sum(x: float | np.ndarray, n: float | np.ndarray) -> np.ndarray:
@@ -172,7 +178,9 @@ class MeanField3D:
         p, q = attenuation(self.theta, self.eps, self.phi)
         r_m = self.k_r * check_real("r_a", self.r_a, 0.0, 1e3, lo_open=True, unit="m")
         eta = border_rate(self.R, self.r_a, r_m, self.approx)
-        set_(self, "_derived", (p, q, r_m, eta))
+        u, v = _wall_ratios(theta, self.eps, self.phi)
+        # 1 - p q = u + v - u v: keeps its digits for tiny wall friction.
+        set_(self, "_derived", (p, q, r_m, eta, u + v - u * v))
 
     @property
     def p(self) -> float:
@@ -207,7 +215,7 @@ class MeanField3D:
     @property
     def loss(self) -> float:
         """Fraction of the load lost per layer, (1 - p q) eta = 1 - a (eq. 12)."""
-        return (1.0 - self.p * self.q) * self.eta
+        return self._derived[4] * self.eta
 
     @property
     def weight_gain(self) -> float:
@@ -247,7 +255,11 @@ class MeanField3D:
 
     @property
     def saturation_load(self) -> float:
-        """Q_sat, the limit of Q_n as n -> infinity, N (eq. 15)."""
+        """Q_sat, the limit of Q_n as n -> infinity, N (eq. 15).
+
+        Raises ModelLimitError for phi = 0, where the load grows without bound.
+        """
+        _check_saturates(self._derived[4])
         return self.weight_gain * self.layer_weight / self.loss
 
     @property
@@ -263,8 +275,8 @@ class MeanField3D:
         an identity; with ``approx=True`` (delta = R / r_m) the -sqrt(3)/k_r term of B
         drops out, B = rho g k_r (6 q - 3) / (6 k_n (1 - p q)).
         """
-        return saturation_coefficients(self.p, self.q, self.k_n, self.k_r, self.rho, self.g,
-                                       self.approx)
+        return _coefficients(self._derived[4], self.q, self.k_n, self.k_r, self.rho, self.g,
+                             self.approx)
 
 
 def saturation_coefficients(p: float, q: float, k_n: float, k_r: float, rho: float,
@@ -273,7 +285,13 @@ def saturation_coefficients(p: float, q: float, k_n: float, k_r: float, rho: flo
 
     ``approx=True`` gives the B that goes with the paper's delta = R / r_m.
     """
-    scale = rho * g / (6.0 * k_n * (1.0 - p * q))
+    return _coefficients(1.0 - p * q, q, k_n, k_r, rho, g, approx)
+
+
+def _coefficients(one_minus_pq: float, q: float, k_n: float, k_r: float, rho: float,
+                  g: float, approx: bool) -> tuple[float, float]:
+    _check_saturates(one_minus_pq)
+    scale = rho * g / (6.0 * k_n * one_minus_pq)
     a = SQRT3 * scale
     b = scale * k_r * (6.0 * q - 3.0 - (0.0 if approx else SQRT3 / k_r))
     return a, b
@@ -286,6 +304,14 @@ def saturation_pressure(R: float, r_a: float, phi: float, eps: float, **kwargs) 
     k_r, k_n, rho, g, approx).
     """
     return MeanField3D(R, r_a, phi, eps, **kwargs).saturation_pressure
+
+
+def _check_saturates(one_minus_pq: float) -> None:
+    if one_minus_pq <= 0.0:
+        raise ModelLimitError(
+            "without wall friction (phi = 0, so p q = 1) nothing is lost to the walls and the "
+            "base pressure grows without bound: there is no saturation (eq. 15 needs phi > 0)"
+        )
 
 
 def _check_layers(n: int | np.ndarray) -> np.ndarray:

@@ -18,11 +18,12 @@ were spread evenly across each layer; the network itself shows how far it is not
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from .geometry import Column2D
-from .validation import check_real
+from .validation import ModelLimitError, check_real
 
 
 def meanfield_coefficients(column: Column2D) -> tuple[np.ndarray, np.ndarray]:
@@ -59,12 +60,10 @@ def meanfield_saturation(column: Column2D) -> float:
     The fixed point, taken under a wide layer, of the two-layer step of
     :func:`meanfield_curve`, using the column's nominal geometry (first two layers).
     """
-    a, c = meanfield_coefficients(column if column.layers >= 2 else _two_layers(column))
+    a, c = meanfield_coefficients(column if column.layers >= 2 else replace(column, layers=2))
+    if a[1] >= 1.0:
+        raise ModelLimitError(
+            "without wall friction (phi = 0) the load grows without bound: no saturation"
+        )
     # Narrow layer (a = 1, c0) then wide layer (a1, c1): Q -> a1 (Q + c0) + c1.
-    return (a[1] * c[0] + c[1]) / (1.0 - a[1]) if a[1] < 1.0 else math.inf
-
-
-def _two_layers(column: Column2D) -> Column2D:
-    from dataclasses import replace
-
-    return replace(column, layers=2)
+    return float((a[1] * c[0] + c[1]) / (1.0 - a[1]))
