@@ -8,6 +8,7 @@ SI units throughout, angles in degrees where a person types them.
 """
 
 from . import data
+from .ensemble import Ensemble, solve_ensemble
 from .geometry import Column2D
 from .janssen import fit_janssen_k, janssen_pressure, janssen_saturation, k_en1991, k_jaky
 from .meanfield import (
@@ -23,6 +24,7 @@ from .validation import ModelLimitError
 __all__ = [
     "BaseCurve",
     "Column2D",
+    "Ensemble",
     "MeanField3D",
     "ModelLimitError",
     "Network2D",
@@ -37,5 +39,6 @@ __all__ = [
     "k_jaky",
     "saturation_coefficients",
     "saturation_pressure",
+    "solve_ensemble",
     "solve_network",
 ]

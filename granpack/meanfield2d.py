@@ -23,6 +23,7 @@ from dataclasses import replace
 import numpy as np
 
 from .geometry import Column2D
+from .meanfield import geometric_sum
 from .validation import ModelLimitError, check_real
 
 
@@ -47,11 +48,58 @@ def meanfield_curve(column: Column2D, top_load: float = 0.0) -> np.ndarray:
     """
     q = check_real("top_load", top_load, 0.0, 1e12, unit="N")
     a, c = meanfield_coefficients(column)
-    out = np.empty(column.layers)
-    for i, (a_i, c_i) in enumerate(zip(a.tolist(), c.tolist(), strict=True)):
-        q = a_i * q + c_i
-        out[i] = q
-    return out
+    return affine_scan(a, c, q)
+
+
+def affine_scan(a: np.ndarray, c: np.ndarray, x0: float) -> np.ndarray:
+    """All of x_i = a_i x_{i-1} + c_i (i = 0..n-1, x_{-1} = x0) without a Python loop.
+
+    A doubling (Hillis-Steele) scan: after the step of width s every entry holds the
+    composition of the s maps ending at it, (a, c) o (a', c') = (a a', a c' + c), so
+    log2(n) array operations replace n scalar ones. With a_i in [0, 1] and c_i, x0 >= 0,
+    as in eq. (12), every step multiplies and adds non-negative numbers: the relative
+    error stays within about 2 log2(n) roundings.
+    """
+    A = np.array(a, dtype=float)
+    C = np.array(c, dtype=float)
+    if C.size == 0:
+        return C
+    C[0] += A[0] * x0
+    A[0] = 0.0  # entry 0 is final: nothing lies above it
+    shift = 1
+    while shift < C.size:
+        C[shift:] += A[shift:] * C[:-shift]
+        A[shift:] *= A[:-shift]
+        shift *= 2
+    return C
+
+
+def meanfield_closed_form(column: Column2D, top_load: float = 0.0) -> np.ndarray:
+    """Closed form of :func:`meanfield_curve`, N, shape (layers,).
+
+    With the same coefficients on every narrow layer (a = 1, c_n) and every wide one
+    (a_w = 1 - L, c_w), a narrow and a wide layer map the load as Q -> A (Q + c_n) + c_w
+    with A = a_w, so after k such pairs, as eq. (12) gives eq. (13)-(14) in 3-D,
+
+        Q = A^k Q_0 + (A c_n + c_w) (1 - A^k) / (1 - A),
+
+    and a narrow layer below adds c_n. A^k and the geometric sum go through log1p /
+    expm1 (``meanfield.geometric_sum``), stable for tiny L and millions of layers. The
+    coefficients are the means over the column's narrow and wide layers: exact for equal
+    radii, the mean-field idea once more where radii spread.
+    """
+    q0 = check_real("top_load", top_load, 0.0, 1e12, unit="N")
+    a, c = meanfield_coefficients(column)
+    i = np.arange(column.layers)
+    c_n = float(c[0::2].mean())
+    if column.layers < 2:
+        return np.array([q0 + c_n])
+    loss = float(np.mean(1.0 - a[1::2]))
+    c_w = float(c[1::2].mean())
+    pairs = (i + 1) // 2  # narrow + wide pairs completed down to layer i
+    decay = np.exp(pairs * math.log1p(-loss))
+    sums = geometric_sum(loss, pairs)
+    return decay * q0 + ((1.0 - loss) * c_n + c_w) * sums + np.where(i % 2 == 0, c_n, 0.0)
 
 
 def meanfield_saturation(column: Column2D) -> float:

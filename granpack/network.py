@@ -18,10 +18,19 @@ The column is statically determinate from the top down, so one sweep gives the b
 load of every column height at once. The forces are linear in the loads: a solve keeps
 the response to the weights and to a unit top load apart, and a new top load for the
 same column is an array operation (``Network2D.with_top_load``).
+
+Precision. Every particle balances to rounding of its own forces, up to the limits of
+the model (``_blocks``). Near theta + eps = 90 degrees the forces themselves are
+ill-conditioned: one rounding of the angles moves them by 1 / sin(2 (theta + eps)), so
+relative to the largest force they are good to 4 n u / sin(2 (theta_max + eps)) over n
+layers (u = 2**-52): 6 digits by this bound for 24 layers 1e-6 degrees from the limit,
+8 measured (tests/test_stability.py, benchmarks/fidelity.py).
+Tension that grows past double precision is refused (ModelLimitError), never inf or nan.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -30,7 +39,7 @@ from functools import cached_property
 import numpy as np
 
 from .geometry import Column2D
-from .validation import check_choice, check_real
+from .validation import ModelLimitError, check_choice, check_real
 
 LOADS = ("none", "uniform", "point")
 
@@ -79,15 +88,24 @@ def _row_permutations(m: int) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class _Block:
-    """Coefficients of a run of rows: new = cross * old[partner] + own * old + load."""
+    """Coefficients of a run of rows, per row (..., rows) unless noted.
+
+    An internal particle with loads F1, F2 from above hands on
+    F3 = h (F1 + F2) + k (F2 - F1) + w_in, F4 = h (F1 + F2) - k (F2 - F1) + w_in:
+    eq. (7) with alpha = h + k, beta = h - k, written in the sum and difference of its
+    loads (see ``_blocks``). A border particle hands on p_b F + w_b (eq. 5).
+    """
 
     start: int
-    cross: np.ndarray  # (..., rows, 2m)
-    own: np.ndarray  # (..., rows, 2m)
-    load: np.ndarray  # (..., rows, 2m): force from the particle's own weight, N
-    wall_gain: np.ndarray  # (..., rows): wall force per unit force on the border contact above
-    wall_load: np.ndarray  # (..., rows): wall force from a border particle's own weight, N
-    sin_contact: np.ndarray  # (..., rows): sin(theta_i + eps)
+    h: np.ndarray  # sin(up) / (2 sin(dn)): what the pair's sum of loads passes on
+    k: np.ndarray  # cos(up) / (2 cos(dn)): what the pair's difference of loads passes on
+    w_in: np.ndarray  # force on each support from an internal particle's weight, N
+    p_b: np.ndarray  # border particle: contact below per unit contact above (0 on even rows)
+    w_b: np.ndarray  # border particle: contact below from its own weight, N (0 on even rows)
+    load: np.ndarray  # (..., rows, 2m): force from the particle's own weight, N (dense: 1 row)
+    wall_gain: np.ndarray  # wall force per unit force on the border contact above
+    wall_load: np.ndarray  # wall force from a border particle's own weight, N
+    sin_contact: np.ndarray  # sin(theta_i + eps)
 
 
 def _blocks(
@@ -98,43 +116,52 @@ def _blocks(
 
     ``theta`` and ``particle_weight`` have shape (..., layers): radians and N. Leading
     axes are independent packings. Row i's particles are layer i's, loaded by row i - 1.
+
+    Eq. (7) with gamma1 = gamma2 = theta_up, gamma3 = gamma4 = theta_dn and
+    up = theta_up + eps, dn = theta_dn + eps gives alpha = sin(up + dn) / sin(2 dn) and
+    beta = sin(up - dn) / sin(2 dn). As theta + eps -> 90 degrees both grow like
+    1 / sin(2 dn) with opposite signs, while their sum sin(up) / sin(dn) stays of order
+    one: applied as alpha F2 + beta F1 they would cancel and lose the vertical balance.
+    So the rows carry h = (alpha + beta) / 2 = sin(up) / (2 sin dn) and
+    k = (alpha - beta) / 2 = cos(up) / (2 cos dn), every coefficient formed from one
+    sine and cosine of each angle: the sum of a pair's loads then passes on with gain
+    O(1) and only their difference with the large gain k.
     """
     n = theta.shape[-1]
     per_row = (2 * m + 1) ** 2 if dense else 2 * m * math.prod(theta.shape[:-1])
     step = max(1, _BLOCK_ENTRIES // per_row)
+    cos_phi, sin_phi = math.cos(phi), math.sin(phi)
     for start in range(0, n, step):
         stop = min(n, start + step)
-        t_dn = theta[..., start:stop]
+        dn = theta[..., start:stop] + eps
+        s_dn, c_dn = np.sin(dn), np.cos(dn)
         # The top layer has no contacts above; any angle will do for its (unused) gains.
-        t_up = theta[..., max(start - 1, 0) : stop - 1]
-        if start == 0:
-            t_up = np.concatenate([theta[..., :1], t_up], axis=-1)
+        lo = max(start - 1, 0)
+        s_up = np.concatenate([s_dn[..., :1], s_dn[..., :-1]], axis=-1) if start == 0 else (
+            np.sin(theta[..., lo : stop - 1] + eps))
+        c_up = np.concatenate([c_dn[..., :1], c_dn[..., :-1]], axis=-1) if start == 0 else (
+            np.cos(theta[..., lo : stop - 1] + eps))
         w = particle_weight[..., start:stop]
-        up, dn = t_up + eps, t_dn + eps
-        # Internal particle, eq. (7): gamma1 = gamma2 = theta_up, gamma3 = gamma4 = theta_dn.
-        div = np.sin(2.0 * dn)
-        alpha = np.sin(up + dn) / div
-        beta = np.sin(t_up - t_dn) / div
-        w_in = w * np.cos(dn) / div
-        # Border particle, eq. (5).
-        div_b = np.sin(dn + phi)
-        p_b = np.sin(up - phi) / div_b
-        w_b = w * math.cos(phi) / div_b
-
-        shape = (*t_dn.shape, 2 * m)
-        cross = np.broadcast_to(alpha[..., None], shape).copy()
-        own = np.broadcast_to(beta[..., None], shape).copy()
-        load = np.broadcast_to(w_in[..., None], shape).copy()
+        # Internal particle, eq. (7).
+        h = s_up / (2.0 * s_dn)
+        k = c_up / (2.0 * c_dn)
+        w_in = w / (2.0 * s_dn)  # w cos(dn) / sin(2 dn)
+        # Border particle, eq. (5): sin(dn + phi), sin(up - phi), only on odd rows.
         odd = (np.arange(start, stop) % 2).astype(bool)
+        inv_b = np.where(odd, 1.0 / (s_dn * cos_phi + c_dn * sin_phi), 0.0)
+        p_b = (s_up * cos_phi - c_up * sin_phi) * inv_b
+        w_b = w * cos_phi * inv_b
+        # Per contact for the stencil; the dense sweep takes the weights from its transfer
+        # matrices and needs the top row's alone (for the top load).
+        rows = 1 if dense else stop - start
+        load = np.broadcast_to(w_in[..., :rows, None], (*dn.shape[:-1], rows, 2 * m)).copy()
         for end in (0, -1):
-            cross[..., odd, end] = 0.0
-            own[..., odd, end] = p_b[..., odd]
-            load[..., odd, end] = w_b[..., odd]
+            load[..., odd[:rows], end] = w_b[..., :rows][..., odd[:rows]]
         # Wall force Fb on each border particle, eq. (5): a gain on the border contact
         # above plus a part from the particle's own weight. Even layers touch no wall.
-        wall_gain = np.where(odd, np.sin(up + dn) / div_b, 0.0)
-        wall_load = np.where(odd, w * np.cos(dn) / div_b, 0.0)
-        yield _Block(start, cross, own, load, wall_gain, wall_load, np.sin(dn))
+        wall_gain = (s_up * c_dn + c_up * s_dn) * inv_b  # sin(up + dn) / sin(dn + phi)
+        wall_load = w * c_dn * inv_b
+        yield _Block(start, h, k, w_in, p_b, w_b, load, wall_gain, wall_load, s_dn)
 
 
 def _sweep_stencil(block: _Block, perms, prev: np.ndarray, out: np.ndarray,
@@ -143,45 +170,124 @@ def _sweep_stencil(block: _Block, perms, prev: np.ndarray, out: np.ndarray,
 
     Elementwise over the leading (packing) axes: the way to sweep many packings at once.
     ``load`` (..., rows, 2m) is each state's force from its weight and the top load.
+    Contact c and its partner p(c) under the same particle give
+    h (F_c + F_p) + k (F_p - F_c); a border contact is its own partner, with h = p_b / 2.
     """
-    cross, own = block.cross, block.own
-    for r in range(out.shape[-2]):
+    shape = out.shape[-2:]
+    h = np.broadcast_to(block.h[..., None], (*block.h.shape, shape[-1])).copy()
+    k = np.broadcast_to(block.k[..., None], h.shape).copy()
+    odd = ((block.start + np.arange(shape[0])) % 2).astype(bool)
+    for end in (0, -1):
+        h[..., odd, end] = 0.5 * block.p_b[..., odd]
+        k[..., odd, end] = 0.0
+    for r in range(shape[0]):
         row = out[..., r, :]
-        np.multiply(own[..., r, :], prev, out=row)
-        row += cross[..., r, :] * prev[..., perms[(block.start + r) % 2]]
+        partner = prev[..., perms[(block.start + r) % 2]]
+        np.multiply(h[..., r, :], prev + partner, out=row)
+        row += k[..., r, :] * (partner - prev)
         row += load[..., r, :]
         prev = row
+
+
+def _pairs(m: int, parity: int) -> tuple[np.ndarray, np.ndarray]:
+    """First and second contacts of the pairs under one particle: (2j, 2j + 1) under an
+    m-layer (parity 0), (2j - 1, 2j) under an (m+1)-layer (parity 1, borders apart)."""
+    a = np.arange(parity, 2 * m - parity, 2)
+    return a, a + 1
+
+
+def _pair_view(x: np.ndarray, m: int, parity: int) -> np.ndarray:
+    """``x`` (..., 2m) seen as (..., pairs, 2): the two contacts under each particle."""
+    return x[..., parity : 2 * m - parity].reshape(*x.shape[:-1], m - parity, 2)
+
+
+def _to_pairs(forces: np.ndarray, m: int, parity: int) -> np.ndarray:
+    """Contact forces (..., 2m) in the pair basis of a row of ``parity``: at a pair's
+    first contact the sum of its two forces, at its second their difference (second
+    minus first); a border contact keeps its force."""
+    x = forces.copy()
+    f, p = _pair_view(forces, m, parity), _pair_view(x, m, parity)
+    np.add(f[..., 0], f[..., 1], out=p[..., 0])
+    np.subtract(f[..., 1], f[..., 0], out=p[..., 1])
+    return x
+
+
+def _from_pairs(x: np.ndarray, m: int, parity: int) -> np.ndarray:
+    """Inverse of :func:`_to_pairs`."""
+    forces = x.copy()
+    p, f = _pair_view(x, m, parity), _pair_view(forces, m, parity)
+    np.subtract(p[..., 0], p[..., 1], out=f[..., 0])
+    np.add(p[..., 0], p[..., 1], out=f[..., 1])
+    f *= 0.5
+    return forces
+
+
+@functools.lru_cache(maxsize=64)
+def _templates(m: int, parity: int) -> tuple[np.ndarray, np.ndarray]:
+    """Transfer matrix of a row of ``parity`` per unit coefficient, for each of
+    (h, k, w_in, p_b, w_b, 1): the positions in the flattened (2m+1)-square matrix
+    where any of them is nonzero, and their values there, (6, positions).
+
+    A row maps the state in its own pair basis (plus the weight scale g last) to the
+    state in the next row's pair basis: T = sum over the coefficients of the coefficient
+    times its template. Entries are 0, +-1 and +-2, so T is formed exactly.
+    """
+    size = 2 * m + 1
+    g = size - 1
+    a, b = _pairs(m, parity)
+    into = np.zeros((6, size, size))  # from this row's pair basis to contact forces
+    into[0, a, a] = into[0, a, b] = 1.0  # h (F1 + F2) on both supports
+    into[1, b, a], into[1, b, b] = 1.0, -1.0  # +- k (F2 - F1)
+    into[2, g, a] = into[2, g, b] = 1.0  # w_in g
+    if parity:
+        ends = np.array([0, 2 * m - 1])
+        into[3, ends, ends] = 1.0  # p_b F
+        into[4, g, ends] = 1.0  # w_b g
+    into[5, g, g] = 1.0  # g carries on
+    onto = np.eye(size)  # from contact forces to the next row's pair basis
+    a2, b2 = _pairs(m, 1 - parity)
+    onto[a2, a2], onto[b2, a2], onto[a2, b2] = 1.0, 1.0, -1.0
+    flat = (into @ onto).reshape(6, size * size)
+    where = np.flatnonzero(np.any(flat != 0.0, axis=0))
+    return where, flat[:, where]
 
 
 def _sweep_dense(block: _Block, perms, prev: np.ndarray, out: np.ndarray,
                  load: np.ndarray, gravity: np.ndarray) -> None:
     """Same as :func:`_sweep_stencil` for one packing, one small matrix product per row.
 
-    Row r is ``[f, g] @ T_r`` with the (2m+1)-square transfer matrix T_r of eq. (5) and
-    (7); the last entry of the state carries the weight scale g, so the weight term
-    rides in T_r's last row. One call per row instead of five pays for the O(m^2) work
-    while m is small (see ``DENSE_MAX_M``).
+    The state is a row's pair basis (``_to_pairs``) with the weight scale g as its last
+    entry, and row r is ``state @ T_r`` with the (2m+1)-square transfer matrix T_r of
+    eq. (5) and (7) into the next row's pair basis; the weight rides in T_r's last row.
+    One call per row instead of seven pays for the O(m^2) work while m is small (see
+    ``DENSE_MAX_M``).
     """
-    rows, k = out.shape[-2], out.shape[-1] + 1
+    rows, size = out.shape[-2], out.shape[-1] + 1
+    m = (size - 1) // 2
     first = 0
     if block.start == 0:  # nothing above the top row: it is its load (weight + top load)
         out[..., 0, :] = load[..., 0, :]
         prev, first = out[..., 0, :], 1
-    mats = np.zeros((rows, k, k))
-    c = np.arange(k - 1)
+    coefs = np.stack([block.h, block.k, block.w_in, block.p_b, block.w_b, np.ones(rows)],
+                     axis=-1)
+    mats = np.zeros((rows, size * size))
     for parity in (0, 1):
-        r = np.arange((parity - block.start) % 2, rows, 2)[:, None]
-        mats[r, c, c] = block.own[r, c]
-        mats[r, perms[parity], c] += block.cross[r, c]
-        mats[r, k - 1, c] = block.load[r, c]
-    mats[:, k - 1, k - 1] = 1.0
-    state = np.empty((*prev.shape[:-1], k))
-    state[..., :-1], state[..., -1] = prev, gravity
+        r = slice((parity - block.start) % 2, None, 2)
+        where, values = _templates(m, parity)
+        # A sum of at most two nonzero terms per entry; einsum, not BLAS, at this size.
+        mats[r, where] = np.einsum("rt,tu->ru", coefs[r], values)
+    mats = mats.reshape(rows, size, size)
+    state = np.empty((*prev.shape[:-1], size))
+    state[..., :-1] = _to_pairs(prev, m, (block.start + first) % 2)
+    state[..., -1] = gravity
     buf = np.empty((rows, *state.shape))
     for mat, row in zip(list(mats[first:]), list(buf[first:]), strict=True):
         np.dot(state, mat, out=row)
         state = row
-    out[..., first:, :] = np.moveaxis(buf[first:, ..., :-1], 0, -2)
+    # Row r's state is in row r + 1's pair basis.
+    for parity in (0, 1):
+        r = slice(first + (parity - block.start - first - 1) % 2, None, 2)
+        out[..., r, :] = np.moveaxis(_from_pairs(buf[r, ..., :-1], m, parity), 0, -2)
 
 
 #: Largest m for which one packing is swept with dense transfer matrices.
@@ -208,7 +314,7 @@ def _solve(theta, particle_weight, m, phi, eps, top, gravity, keep_forces):
     tension = np.empty((*batch, n), dtype=bool)
     state = np.zeros((*batch, 2 * m))  # no contacts above the top layer
     for block in _blocks(theta, particle_weight, m, phi, eps, dense):
-        rows = block.cross.shape[-2]
+        rows = block.h.shape[-1]
         sl = slice(block.start, block.start + rows)
         out = forces[..., sl, :] if keep_forces else np.empty((*batch, rows, 2 * m))
         load = block.load * gravity[..., None, None]
@@ -217,15 +323,36 @@ def _solve(theta, particle_weight, m, phi, eps, top, gravity, keep_forces):
             # top_j cos(td) / sin(2 td) on each of its two supports (eq. 7, F1 = F2 = 0).
             gain = 0.5 / np.sin(theta[..., :1] + eps)
             load[..., 0, :] += np.repeat(top, 2, axis=-1) * gain
-        sweep(block, perms, state, out, load, gravity)
-        above = np.concatenate([state[..., None, :], out[..., :-1, :]], axis=-2)
-        own_weight = block.wall_load * gravity[..., None]
-        wall[..., sl, 0] = block.wall_gain * above[..., 0] + own_weight
-        wall[..., sl, 1] = block.wall_gain * above[..., -1] + own_weight
-        vertical[..., sl] = out.sum(axis=-1) * block.sin_contact
+        # Growing tension can overflow; it is refused below, never returned as inf.
+        with np.errstate(over="ignore", invalid="ignore"):
+            sweep(block, perms, state, out, load, gravity)
+            above = np.concatenate([state[..., None, :], out[..., :-1, :]], axis=-2)
+            own_weight = block.wall_load * gravity[..., None]
+            wall[..., sl, 0] = block.wall_gain * above[..., 0] + own_weight
+            wall[..., sl, 1] = block.wall_gain * above[..., -1] + own_weight
+            vertical[..., sl] = out.sum(axis=-1) * block.sin_contact
         tension[..., sl] = (out < 0.0).any(axis=-1)
+        finite = np.isfinite(out).all(axis=-1) & np.isfinite(wall[..., sl, :]).all(axis=-1)
+        if not finite.all():
+            bad = ~finite.reshape(-1, rows).all(axis=0)
+            raise _overflow_error(block.start + int(np.argmax(bad)), tension[..., : sl.stop])
         state = out[..., -1, :].copy()
     return forces, vertical, wall, tension
+
+
+def _overflow_error(layer: int, tension: np.ndarray) -> ModelLimitError:
+    """The refusal for contact forces beyond double precision from ``layer`` (0-based) on.
+
+    They only get there through tensile contacts, whose forces can grow without bound
+    layer after layer; ``tension`` (..., rows from the top) marks the rows holding one.
+    """
+    pulled = tension.reshape(-1, tension.shape[-1]).any(axis=0)[: layer + 1]
+    where = (f"; contacts pull from layer {int(np.argmax(pulled)) + 1} on, where a "
+             f"cohesionless packing would open" if pulled.any() else "")
+    return ModelLimitError(
+        f"the contact forces exceed double precision (1.8e308 N) at layer {layer + 1}{where}: "
+        f"tension grows without bound there, past what the model can hold"
+    )
 
 
 class Network2D:
@@ -263,7 +390,18 @@ class Network2D:
 
     def _combine(self, name: str) -> np.ndarray:
         own, unit = self._parts[name]
-        return own + self.top_load * unit if self.top_load else own.copy()
+        if not self.top_load:
+            return own.copy()
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = own + self.top_load * unit
+        largest_own, largest_unit = self._parts["largest"]
+        if largest_own + self.top_load * largest_unit > 1e300 and not np.isfinite(out).all():
+            own_f, unit_f = self._parts["forces"]
+            with np.errstate(over="ignore", invalid="ignore"):
+                pulled = (own_f + self.top_load * unit_f < 0.0).any(axis=-1)
+            finite = np.isfinite(out.reshape(out.shape[0], -1)).all(axis=1)
+            raise _overflow_error(int(np.argmin(finite)), pulled)
+        return out
 
     @cached_property
     def forces(self) -> np.ndarray:
@@ -348,6 +486,11 @@ def solve_network(column: Column2D, load: str = "none", top_load: float = 0.0) -
         "vertical": (vertical[0], vertical[1]),
         "wall": (wall[0], wall[1]),
     }
+    # The largest magnitudes of both responses: with_top_load checks for overflow only
+    # where a top load could reach it.
+    parts["largest"] = tuple(
+        max(float(np.abs(part[i]).max(initial=0.0)) for part in parts.values()) for i in (0, 1)
+    )
     return Network2D(column, load, top_load, parts)
 
 

@@ -1,0 +1,197 @@
+"""The ensemble of K packings: each packing equals its own solve, seeds, statistics, limits."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from granpack import Column2D, ModelLimitError, solve_network
+from granpack import ensemble as ensemble_module
+from granpack.ensemble import Ensemble, ensemble_radii, packing_seeds, solve_ensemble
+from granpack.equilibrium import force_scale
+
+
+@st.composite
+def scenes(draw, max_m=7, max_layers=30):
+    """A valid template column, a load and an ensemble size."""
+    m = draw(st.integers(1, max_m))
+    layers = draw(st.integers(1, max_layers))
+    spread = draw(st.sampled_from([0.0, 0.05, 0.2, 0.4]))
+    seed = draw(st.integers(0, 10_000))
+    eps = draw(st.floats(0.0, 25.0))
+    phi = draw(st.floats(0.0, 25.0))
+    g = draw(st.sampled_from([9.81, 0.0, 3.7]))
+    try:
+        column = Column2D(m, layers, phi, eps, spread=spread, seed=seed, g=g)
+    except ModelLimitError:
+        assume(False)
+    load = draw(st.sampled_from(["none", "uniform", "point"]))
+    top = 0.0 if load == "none" else draw(st.floats(0.0, 500.0))
+    K = draw(st.integers(1, 6))
+    return column, load, top, K
+
+
+def solve_or_refuse(column, K, load, top, **kwargs):
+    """The ensemble, or None where a packing other than the template is past a limit."""
+    try:
+        return solve_ensemble(column, K, load, top, **kwargs)
+    except ModelLimitError as exc:
+        assert "packing" in str(exc)
+        return None
+
+
+@settings(max_examples=60, deadline=None)
+@given(scenes())
+def test_every_packing_equals_its_own_network_solve(scene):
+    column, load, top, K = scene
+    ens = solve_or_refuse(column, K, load, top)
+    assume(ens is not None)
+    assert ens.vertical_load.shape == ens.tension_rows.shape == (K, column.layers)
+    for k in range(K):
+        net = solve_network(ens.packing(k), load, top)
+        scale = force_scale(net)
+        assert np.abs(ens.vertical_load[k] - net.vertical_load).max() <= 1e-12 * scale
+        # Tension flags agree wherever the row's weakest contact is clearly off zero.
+        weakest = net.forces.min(axis=1)
+        clear = np.abs(weakest) > 1e-12 * scale
+        np.testing.assert_array_equal(ens.tension_rows[k][clear], weakest[clear] < 0.0)
+    assert np.all(ens.residual < 1e-12)
+
+
+def test_packing_k_is_the_column_with_seed_plus_k():
+    column = Column2D(4, 50, 12.0, 14.0, spread=0.3, seed=41)
+    ens = solve_ensemble(column, 5, "uniform", 3.0)
+    np.testing.assert_array_equal(ens.seeds, 41 + np.arange(5))
+    assert ens.packing(0) == column
+    for k in range(5):
+        assert ens.packing(k) == dataclasses.replace(column, seed=41 + k)
+    radii = ensemble_radii(column, packing_seeds(41, 5))
+    for k in range(5):
+        np.testing.assert_array_equal(radii[k], ens.packing(k).radii)
+    # An explicit seed starts the ensemble elsewhere.
+    other = solve_ensemble(column, 3, "uniform", 3.0, seed=7)
+    np.testing.assert_array_equal(other.seeds, [7, 8, 9])
+    alone = solve_ensemble(dataclasses.replace(column, seed=7), 1, "uniform", 3.0)
+    np.testing.assert_allclose(other.vertical_load[0], alone.vertical_load[0], rtol=1e-14)
+
+
+def test_mean_and_band_are_the_statistics_of_the_packings():
+    column = Column2D(5, 120, 15.0, 15.0, spread=0.2, seed=3)
+    ens = solve_ensemble(column, 64, "point", 20.0)
+    v = ens.vertical_load
+    np.testing.assert_allclose(ens.mean, v.mean(axis=0), rtol=1e-14)
+    low, high = np.quantile(v, [0.05, 0.95], axis=0)
+    np.testing.assert_array_equal(ens.low, low)
+    np.testing.assert_array_equal(ens.high, high)
+    np.testing.assert_array_equal(ens.quantile(0.5), np.quantile(v, 0.5, axis=0))
+    assert np.all(ens.low <= ens.high)
+    assert np.all((v.min(axis=0) <= ens.mean) & (ens.mean <= v.max(axis=0)))
+    area = column.width * column.disc_thickness
+    np.testing.assert_allclose(ens.base_pressure, v / area, rtol=1e-15)
+    np.testing.assert_allclose(ens.mean_pressure, ens.mean / area, rtol=1e-15)
+    np.testing.assert_allclose(ens.band_pressure[1], ens.high / area, rtol=1e-15)
+    assert ens.K == 64
+    np.testing.assert_array_equal(ens.tension, ens.tension_rows.any(axis=1))
+
+
+def test_equal_radii_make_every_packing_the_same():
+    column = Column2D(6, 80, 15.0, 15.0)
+    ens = solve_ensemble(column, 10, "uniform", 50.0)
+    net = solve_network(column, "uniform", 50.0)
+    scale = force_scale(net)
+    assert np.abs(ens.vertical_load - net.vertical_load).max() <= 1e-12 * scale
+    assert np.abs(ens.high - ens.low).max() <= 1e-12 * scale
+
+
+def test_independent_ensembles_agree_within_their_sampling_error():
+    """Seeds 0..399 and 400..799: two disjoint ensembles of the same column. Their mean
+    curves differ by less than five standard errors of a difference of two means."""
+    column = Column2D(6, 200, 15.0, 15.0, spread=0.1, seed=0)
+    a = solve_ensemble(column, 400, "uniform", 30.0)
+    b = solve_ensemble(column, 400, "uniform", 30.0, seed=400)
+    assert set(a.seeds.tolist()).isdisjoint(b.seeds.tolist())
+    spread = np.sqrt((a.vertical_load.var(axis=0) + b.vertical_load.var(axis=0)) / 400)
+    assert np.all(np.abs(a.mean - b.mean) <= 5.0 * spread + 1e-12)
+
+
+@pytest.mark.parametrize("block", [1, 3, 7, 50])
+def test_blocks_of_rows_do_not_change_the_result(monkeypatch, block):
+    """The coefficients are formed block by block; an odd number of rows per block moves
+    the narrow / wide alternation inside a block, which must not matter."""
+    column = Column2D(3, 41, 10.0, 20.0, spread=0.3, seed=5)
+    whole = solve_ensemble(column, 4, "point", 7.0)
+    monkeypatch.setattr(ensemble_module, "_BLOCK_ENTRIES", 4 * block)
+    parts = solve_ensemble(column, 4, "point", 7.0)
+    np.testing.assert_allclose(parts.vertical_load, whole.vertical_load, rtol=1e-14)
+    np.testing.assert_array_equal(parts.tension_rows, whole.tension_rows)
+    np.testing.assert_allclose(parts.residual, whole.residual, atol=1e-15)
+
+
+def test_a_packing_past_a_limit_refuses_the_ensemble_with_the_models_message():
+    """The template is valid; eps is set between its largest stacking angle and that of a
+    later packing, so that one is refused, exactly as Column2D refuses it."""
+    probe = Column2D(3, 6, 0.0, 0.0, spread=0.4, seed=0)
+    theta_max = [float(np.degrees(dataclasses.replace(probe, seed=s).theta).max())
+                 for s in range(40)]
+    first = int(np.argmin(theta_max[:20]))
+    later = first + 1 + int(np.argmax(theta_max[first + 1 :]))
+    assert theta_max[later] > theta_max[first]
+    eps = 90.0 - (theta_max[first] + theta_max[later]) / 2
+    column = Column2D(3, 6, 0.0, eps, spread=0.4, seed=first)
+    bad = next(s for s in range(first, 40) if theta_max[s] + eps >= 90.0)
+    with pytest.raises(ModelLimitError) as caught:
+        Column2D(3, 6, 0.0, eps, spread=0.4, seed=bad)
+    with pytest.raises(ModelLimitError) as refused:
+        solve_ensemble(column, 40 - first)
+    assert str(refused.value) == (
+        f"packing {bad - first} of the ensemble (seed {bad}): {caught.value}"
+    )
+    # The packings before it are fine.
+    assert isinstance(solve_ensemble(column, bad - first), Ensemble)
+
+
+def test_phi_past_some_packings_theta_plus_eps_is_refused():
+    probe = Column2D(2, 5, 0.0, 0.0, spread=0.4, seed=0)
+    theta_min = [float(np.degrees(dataclasses.replace(probe, seed=s).theta).min())
+                 for s in range(30)]
+    first = int(np.argmax(theta_min[:15]))
+    later = first + 1 + int(np.argmin(theta_min[first + 1 :]))
+    assert theta_min[later] < theta_min[first]
+    phi = (theta_min[first] + theta_min[later]) / 2
+    column = Column2D(2, 5, phi, 0.0, spread=0.4, seed=first)
+    with pytest.raises(ModelLimitError, match=r"packing \d+ of the ensemble .*phi must stay"):
+        solve_ensemble(column, 30 - first)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"K": 0}, ValueError, "K must lie in"),
+        ({"K": True}, TypeError, "K must be a whole number"),
+        ({"K": 2.0}, TypeError, "K must be a whole number"),
+        ({"K": 10**7}, ValueError, "K must lie in"),
+        ({"K": 200_000}, ValueError, "K \\* layers must be at most"),
+        ({"K": 3, "load": "side"}, ValueError, "load must be one of"),
+        ({"K": 3, "load": "none", "top_load": 1.0}, ValueError, "top_load must be 0"),
+        ({"K": 3, "load": "uniform", "top_load": -1.0}, ValueError, "top_load must lie in"),
+        ({"K": 3, "seed": -1}, ValueError, "seed must lie in"),
+        ({"K": 3, "seed": 2**63 - 2}, ValueError, "seed \\+ K - 1 must stay"),
+    ],
+)
+def test_bad_ensemble_input_is_refused(kwargs, error, match):
+    column = Column2D(2, 200, 10.0, 10.0, spread=0.1)
+    with pytest.raises(error, match=match):
+        solve_ensemble(column, **kwargs)
+
+
+def test_an_ensemble_needs_a_column():
+    with pytest.raises(TypeError, match="column must be a Column2D"):
+        solve_ensemble("column", 3)
+
+
+def test_packing_index_is_checked():
+    ens = solve_ensemble(Column2D(2, 5, 10.0, 10.0), 3)
+    with pytest.raises(ValueError, match=r"k must lie in \[0, 2\]"):
+        ens.packing(3)

@@ -1,0 +1,140 @@
+"""The fidelity levels: each returns the base pressure of its model, on one footing."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from granpack import Column2D, ModelLimitError, solve_network
+from granpack.ensemble import Ensemble
+from granpack.fidelity import (
+    LEVELS,
+    ensemble_pressure,
+    janssen_curve,
+    janssen_fit,
+    meanfield_pressure,
+    network_pressure,
+    saturation_estimate,
+    slab,
+)
+from granpack.janssen import k_jaky
+from granpack.meanfield2d import (
+    affine_scan,
+    meanfield_closed_form,
+    meanfield_coefficients,
+    meanfield_curve,
+)
+
+
+def test_the_four_levels_are_ranked_fastest_first():
+    assert [level.key for level in LEVELS] == ["janssen", "meanfield", "network", "ensemble"]
+    assert [level.rank for level in LEVELS] == [1, 2, 3, 4]
+
+
+@pytest.mark.parametrize("spread", [0.0, 0.3])
+def test_the_slab_has_the_columns_width_mass_and_depth(spread):
+    column = Column2D(7, 61, 12.0, 14.0, spread=spread, seed=2)
+    s = slab(column)
+    assert s.width == column.width
+    assert s.area == pytest.approx(column.width * column.disc_thickness, rel=1e-15)
+    assert s.mu_w == pytest.approx(math.tan(math.radians(12.0)), rel=1e-15)
+    rises = np.diff(np.concatenate([[0.0], s.depth]))
+    r = column.radii
+    np.testing.assert_allclose(rises, (r[:-1] + r[1:]) * np.sin(column.theta), rtol=1e-12)
+    # Janssen's rho g z at the bottom is the weight of the whole column per base area.
+    weight = column.weights.sum()
+    assert s.rho * column.g * s.depth[-1] * s.area == pytest.approx(weight, rel=1e-12)
+
+
+def test_janssen_without_wall_friction_carries_the_columns_weight():
+    """phi = 0: Janssen is hydrostatic, rho g z + P0, and meets the network wherever a
+    whole number of narrow + wide pairs lies above (equal radii, even depth)."""
+    column = Column2D(6, 80, 0.0, 15.0)
+    janssen = janssen_curve(column, 12.0)
+    network = solve_network(column, "uniform", 12.0).base_pressure
+    np.testing.assert_allclose(janssen[1::2], network[1::2], rtol=1e-12)
+    one_particle = column.particle_weights[0] / slab(column).area
+    assert np.abs(janssen - network).max() <= one_particle
+
+
+def test_janssen_takes_jaky_unless_told():
+    column = Column2D(6, 50, 15.0, 20.0)
+    np.testing.assert_array_equal(janssen_curve(column, 5.0),
+                                  janssen_curve(column, 5.0, K=k_jaky(20.0)))
+    assert not np.array_equal(janssen_curve(column, 5.0), janssen_curve(column, 5.0, K=0.3))
+
+
+def test_janssen_fit_recovers_the_k_of_a_janssen_curve():
+    column = Column2D(8, 400, 15.0, 15.0)
+    curve = janssen_curve(column, 30.0, K=0.27)
+    fit = janssen_fit(column, 30.0, curve)
+    assert fit.K == pytest.approx(0.27, rel=1e-9)
+    assert fit.max_residual <= 1e-9 * curve.max()
+
+
+def test_levels_two_to_four_are_their_models_over_the_base_area():
+    column = Column2D(5, 90, 15.0, 15.0, spread=0.2, seed=4)
+    area = column.width * column.disc_thickness
+    np.testing.assert_allclose(meanfield_pressure(column, 8.0), meanfield_curve(column, 8.0)
+                               / area, rtol=1e-15)
+    np.testing.assert_allclose(meanfield_pressure(column, 8.0, closed_form=True),
+                               meanfield_closed_form(column, 8.0) / area, rtol=1e-15)
+    net = solve_network(column, "point", 8.0)
+    np.testing.assert_allclose(network_pressure(column, "point", 8.0), net.base_pressure,
+                               rtol=1e-13)
+    ens = ensemble_pressure(column, 5, "point", 8.0)
+    assert isinstance(ens, Ensemble) and ens.K == 5
+    np.testing.assert_allclose(ens.base_pressure[0], net.base_pressure, rtol=1e-12)
+
+
+def test_saturation_is_the_mean_of_the_deepest_even_number_of_layers():
+    curve = np.arange(100.0)
+    assert saturation_estimate(curve) == pytest.approx(np.mean(curve[-10:]))
+    assert saturation_estimate(curve, tail=0.05) == pytest.approx(np.mean(curve[-4:]))
+    assert saturation_estimate(np.arange(7.0)) == pytest.approx(5.5)  # at least two
+    with pytest.raises(ValueError, match="at least 2 layers"):
+        saturation_estimate(np.ones(1))
+    with pytest.raises(ValueError, match="tail must lie in"):
+        saturation_estimate(curve, tail=0.0)
+
+
+# -- the mean-field level: the vectorised recursion and the closed form ---------------------
+
+@settings(max_examples=60, deadline=None)
+@given(
+    a=st.lists(st.floats(0.0, 1.0), min_size=0, max_size=300),
+    c_scale=st.floats(0.0, 1e6),
+    x0=st.floats(0.0, 1e9),
+    seed=st.integers(0, 100),
+)
+def test_the_scan_equals_the_recursion_written_out(a, c_scale, x0, seed):
+    a = np.array(a)
+    c = np.random.default_rng(seed).random(a.size) * c_scale
+    expected, x = np.empty(a.size), x0
+    for i in range(a.size):
+        x = a[i] * x + c[i]
+        expected[i] = x
+    got = affine_scan(a, c, x0)
+    scale = max(expected.max(initial=0.0), 1e-300)
+    assert np.abs(got - expected).max(initial=0.0) <= 1e-13 * scale
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    m=st.integers(1, 60),
+    layers=st.integers(1, 3000),
+    phi=st.floats(0.0, 25.0),
+    eps=st.floats(0.0, 25.0),
+    top=st.floats(0.0, 1e4),
+)
+def test_the_closed_form_equals_the_recursion_for_equal_radii(m, layers, phi, eps, top):
+    try:
+        column = Column2D(m, layers, phi, eps)
+    except ModelLimitError:
+        assume(False)
+    recursion = meanfield_curve(column, top)
+    np.testing.assert_allclose(meanfield_closed_form(column, top), recursion, rtol=1e-12)
+    a, c = meanfield_coefficients(column)
+    assert np.all((0.0 < a) & (a <= 1.0)) and np.all(c >= 0.0)
