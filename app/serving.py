@@ -1,0 +1,179 @@
+"""Serving the explorer to a room: one explorer per session, refused values, clean-up.
+
+Every browser tab is a Bokeh session with a document and an :class:`Explorer` of its
+own, built by ``main.py`` when the tab opens; nothing of a scene is shared between
+sessions. :func:`attach` ties an explorer to its session: its ensembles run on the shared
+worker pool and come back on the session's thread, and when Bokeh destroys the session
+(the tab closed, then ``--unused-session-lifetime`` passed) the explorer drops its
+arrays at once, so that the memory is back even while something still holds the
+explorer. The server logs how many explorers are still alive after each clean-up.
+
+Values reach the server in two layers. A value of the right type but out of range (m =
+1e9, nan) reaches the widget's parameters, which refuse it: ``page.py`` then has the
+explorer say why, in the words of :meth:`Scene.check`. A value of the wrong type (a
+string for a number) is refused earlier, by Bokeh's typed model properties, while the
+patch is applied; :func:`install_patch_guard` catches that refusal, hands the value to
+the session's refusal handler for the same message, and the session goes on.
+"""
+
+from __future__ import annotations
+
+import gc
+import logging
+import sys
+import weakref
+from collections.abc import Callable
+from functools import wraps
+from typing import Any
+
+import panel as pn
+from background import EnsembleRunner
+from bokeh.document import Document
+from bokeh.model import Model
+from bokeh.server.session import ServerSession
+from panel.io.state import set_curdoc
+from panel.links import Callback
+from tornado.ioloop import IOLoop
+
+log = logging.getLogger("granpack.serving")
+if not log.handlers:  # ``panel serve`` configures only Bokeh's own logger
+    _handler = logging.StreamHandler(sys.stderr)
+    _handler.setFormatter(logging.Formatter("%(asctime)s %(message)s"))
+    log.addHandler(_handler)
+    log.setLevel(logging.INFO)
+    log.propagate = False
+
+#: Seconds after a session's clean-up at which the explorers still alive are counted.
+COUNT_AFTER = 0.5
+#: Explorers of sessions not yet destroyed (weak: a destroyed one must be collectable).
+_alive: weakref.WeakSet = weakref.WeakSet()
+#: Per document: what to do with a value Bokeh refused, (model, attribute, value).
+_refusers: weakref.WeakKeyDictionary[Document, Callable[[Model, str, object], None]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def alive() -> int:
+    """Explorers still alive in this process, after a garbage collection."""
+    gc.collect()
+    return len(_alive)
+
+
+def session_document() -> Document | None:
+    """The document of the session being built, or None outside a served session."""
+    doc = pn.state.curdoc
+    return doc if doc is not None and doc.session_context is not None else None
+
+
+def schedule_on(doc: Document) -> Callable[[Callable[[], None]], None]:
+    """Run callbacks on ``doc``'s thread, with Panel's current document set to it.
+
+    ``add_next_tick_callback`` is the one Document method Bokeh allows from other
+    threads; the callback runs under the document lock, so Panel sends its changes
+    at once. A document already destroyed takes no callback: the result is dropped.
+    """
+    def schedule(callback: Callable[[], None]) -> None:
+        def run() -> None:
+            with set_curdoc(doc):
+                callback()
+        try:
+            doc.add_next_tick_callback(run)
+        except (RuntimeError, ValueError):
+            pass  # the session is gone: nobody is left to show it to
+    return schedule
+
+
+def forget_links(page: pn.viewable.Viewable) -> None:
+    """Take the widgets of ``page`` out of Panel's registry of JS callbacks.
+
+    Panel 1.9 keeps the source of every ``jscallback`` in a class-wide weak-key registry
+    whose values hold the callback's arguments; an editable slider's number box is such
+    a source, with its own slider as argument, which holds the box again through its
+    watchers. The key then never dies, nor anything the watchers hold: the explorer,
+    its views and their data. Dropping the page's entries breaks that chain.
+    """
+    for widget in page.select(pn.widgets.Widget):
+        Callback.registry.pop(widget, None)
+
+
+def attach(explorer: Any, page: pn.viewable.Viewable | None = None,
+           on_refused: Callable[[Model, str, object], None] | None = None,
+           doc: Document | None = None) -> None:
+    """Tie ``explorer`` and its ``page`` to the served session of ``doc`` (default: the
+    current one): its ensembles run on the shared workers, values Bokeh refuses go to
+    ``on_refused``, and when the session is destroyed everything is let go.
+
+    Outside a served session (tests, notebooks) this does nothing: the explorer keeps
+    solving its ensembles inline.
+    """
+    doc = doc if doc is not None else session_document()
+    if doc is None:
+        return
+    explorer.runner = EnsembleRunner(schedule_on(doc))
+    _alive.add(explorer)
+    if on_refused is not None:
+        _refusers[doc] = on_refused
+    explorer_ref, doc_ref = weakref.ref(explorer), weakref.ref(doc)
+    page_ref = weakref.ref(page) if page is not None else lambda: None
+
+    def destroyed(session_context: Any) -> None:
+        held, gone, shown = explorer_ref(), doc_ref(), page_ref()
+        if held is not None:
+            held.release()
+        if gone is not None:  # the handler holds the explorer, which holds the document
+            _refusers.pop(gone, None)
+        if shown is not None:
+            forget_links(shown)
+        del held, gone, shown
+        # Bokeh still holds the session's document while it runs this callback; count
+        # the survivors once it has let go.
+        IOLoop.current().call_later(COUNT_AFTER, lambda: log.info(
+            "granpack: session %s closed; %d explorer(s) alive", session_context.id,
+            alive()))
+
+    doc.on_session_destroyed(destroyed)
+    log.info("granpack: session %s opened; %d explorer(s) alive",
+             doc.session_context.id, len(_alive))
+
+
+def _refused_patch(doc: Document, content: dict[str, Any]) -> None:
+    handler = _refusers.get(doc)
+    if handler is None:
+        return
+    for event in content.get("events", ()):
+        if event.get("kind") != "ModelChanged":
+            continue
+        model = doc.get_model_by_id(event.get("model", {}).get("id", ""))
+        if model is not None:
+            handler(model, event.get("attr", ""), event.get("new"))
+
+
+def install_patch_guard() -> None:
+    """Route values that Bokeh's typed properties refuse to the session's handler.
+
+    Bokeh logs such a patch and answers the browser with an error, but nobody tells
+    the person at the screen, and the browser's widget keeps the refused value. The
+    guard, once per process, hands each refused change to the session's handler on
+    the document's thread, which puts the widget back and says why.
+    """
+    original = ServerSession._handle_patch
+    if getattr(original, "granpack_guard", False):
+        return
+
+    @wraps(original)
+    async def guarded(self: ServerSession, message: Any, connection: Any) -> Any:
+        try:
+            return await original(self, message, connection)
+        except (TypeError, ValueError):
+            doc, content = self.document, message.content
+            doc.add_next_tick_callback(lambda: _refused_patch(doc, content))
+            raise  # Bokeh still logs it and answers the browser with an error
+
+    guarded.granpack_guard = True  # type: ignore[attr-defined]
+    ServerSession._handle_patch = guarded  # type: ignore[method-assign]
+
+
+def resend(model: Model, attr: str) -> None:
+    """Send the server's value of ``model.attr`` to the browser again (it holds another)."""
+    value = getattr(model, attr)
+    model.trigger(attr, value, value)

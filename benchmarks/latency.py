@@ -1,0 +1,168 @@
+"""Slider-to-painted latency of the explorer in Chromium, next to the plain way.
+
+Serves the explorer (``app/``, at /app) and the same page drawn the plain way
+(``app/plain.py``, at /plain: new HoloViews objects on every redraw) on a free localhost
+port, opens each scene in Debian's Chromium through Playwright, and presses the arrow
+keys on the phi slider. Each press is timed from the key press to two animation frames
+after the last document change it caused; the script prints the median and the 95th
+percentile per scene and page, and the speed-up of the explorer over the plain way.
+
+    python benchmarks/latency.py [--presses N] [--scenes default,20x200,50x1000]
+
+A benchmark, not a test: it asserts nothing, it prints.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+from playwright.sync_api import Page, sync_playwright
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENES = {"default": "", "20x200": "?m=20&layers=200", "50x1000": "?m=50&layers=1000"}
+PAGES = ("app", "plain")
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu",
+                 "--disable-background-networking"]
+#: A press has settled when no document change came for this long, ms.
+QUIET_MS = 300
+WARMUP = 2  # presses not counted: the first redraws warm caches on both sides
+
+# Records, in the page, the key press and two animation frames after each change of the
+# Bokeh document (the last such time after a press is when its result was painted).
+PROBE = """
+() => {
+  const s = window.__latency = {t0: 0, last: 0, painted: 0, changes: 0};
+  document.addEventListener("keydown", () => {
+    s.t0 = performance.now(); s.changes = 0; s.painted = 0;
+  }, true);
+  for (const doc of Bokeh.documents) {
+    doc.on_change(() => {
+      const at = s.last = performance.now();
+      s.changes += 1;
+      requestAnimationFrame(() => requestAnimationFrame(() => {
+        if (s.last === at) s.painted = performance.now();
+      }));
+    });
+  }
+}
+"""
+# The status bar's source counts the redraws of the page.
+STATUS = """
+() => {
+  for (const doc of (window.Bokeh ? Bokeh.documents : [])) {
+    const status = doc.get_model_by_name("status");
+    if (status != null) return status.data;
+  }
+  return null;
+}
+"""
+# The page has drawn its first picture once the status bar tells how long it took.
+STATUS_SHOWN = f"() => {{ const s = ({STATUS})(); return s != null && s.redraw[0] > 0; }}"
+# A press has been answered when a new redraw is painted and nothing changed since.
+SETTLED = f"""
+(before) => {{
+  const s = window.__latency, status = ({STATUS})();
+  return status.redraw[0] > before && s.painted > 0 && performance.now() - s.last > {QUIET_MS};
+}}
+"""
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def serve(port: int) -> subprocess.Popen:
+    """``panel serve`` of the explorer and the plain page, ready to answer."""
+    log = tempfile.TemporaryFile()  # a pipe nobody reads would fill up and stall it
+    server = subprocess.Popen(
+        [sys.executable, "-m", "panel", "serve", "app", "app/plain.py", "--port", str(port),
+         "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}"],
+        cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if server.poll() is not None:
+            log.seek(0)
+            raise RuntimeError(f"panel serve stopped: {log.read().decode()[-2000:]}")
+        try:
+            urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2).close()
+            return server
+        except OSError:
+            time.sleep(0.3)
+    server.kill()
+    raise RuntimeError("panel serve did not answer within 60 s")
+
+
+def measure(page: Page, url: str, presses: int) -> list[float]:
+    """Latencies (ms) of ``presses`` arrow presses on the phi slider of the page at ``url``."""
+    page.goto(url)
+    page.wait_for_function(STATUS_SHOWN, timeout=120_000)
+    page.wait_for_timeout(1000)
+    page.evaluate(PROBE)
+    handle = page.locator(".control-phi .noUi-handle")
+    handle.focus()
+    out = []
+    for i in range(presses + WARMUP):
+        # Alternate, so that phi stays near the scene's value.
+        before = page.evaluate(STATUS)["redraw"][0]
+        page.keyboard.press("ArrowRight" if i % 2 == 0 else "ArrowLeft")
+        page.wait_for_function(SETTLED, arg=before, polling=20, timeout=120_000)
+        s = page.evaluate("() => window.__latency")
+        if i >= WARMUP:
+            out.append(s["painted"] - s["t0"])
+    return out
+
+
+def p95(values: list[float]) -> float:
+    return statistics.quantiles(values, n=20, method="inclusive")[-1]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--presses", type=int, default=20, help="timed presses per scene")
+    parser.add_argument("--scenes", default=",".join(SCENES), help="comma-separated")
+    args = parser.parse_args()
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        sys.exit("Debian's chromium is needed: apt-get install chromium")
+    port = free_port()
+    server = serve(port)
+    results: dict[tuple[str, str], list[float]] = {}
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+            page = browser.new_page(viewport={"width": 1600, "height": 900})
+            for scene in args.scenes.split(","):
+                for name in PAGES:
+                    url = f"http://127.0.0.1:{port}/{name}{SCENES[scene]}"
+                    results[scene, name] = lat = measure(page, url, args.presses)
+                    print(f"  {scene:>8} /{name:<5} median {statistics.median(lat):7.0f} ms"
+                          f"   p95 {p95(lat):7.0f} ms", flush=True)
+            browser.close()
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+    print(f"\nslider-to-painted latency, {args.presses} presses each (ms)")
+    print(f"{'scene':>10} | {'explorer median':>15} {'p95':>7} | {'plain median':>12} "
+          f"{'p95':>7} | {'speed-up (median)':>17}")
+    for scene in args.scenes.split(","):
+        app, plain = results[scene, "app"], results[scene, "plain"]
+        speedup = statistics.median(plain) / statistics.median(app)
+        print(f"{scene:>10} | {statistics.median(app):15.0f} {p95(app):7.0f} | "
+              f"{statistics.median(plain):12.0f} {p95(plain):7.0f} | {speedup:16.1f}x")
+
+
+if __name__ == "__main__":
+    main()

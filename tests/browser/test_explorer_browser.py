@@ -1,0 +1,132 @@
+"""The explorer in a real Chromium: it draws, it follows the controls, it refuses well.
+
+Run by CI like every other test (``bash scripts/test``); it needs Debian's chromium.
+The screenshots it takes are the README's (``assets/explorer.png``) and one of a refused
+value (``assets/explorer-refused.png``).
+"""
+
+from __future__ import annotations
+
+import math
+from urllib.parse import parse_qs, urlparse
+
+import numpy as np
+import pytest
+from conftest import DATA, FIGURES, ROOT, STATUS, VIEWPORT
+from explorer import Scene
+from playwright.sync_api import expect
+
+import granpack
+
+ASSETS = ROOT / "assets"
+REDRAWN = f"(before) => {STATUS}.redraw[0] > before"
+
+
+def expected_counts(values: dict) -> tuple[int, int]:
+    """Particles (the base layer included) and contacts of a scene, by granpack."""
+    column = granpack.Column2D(values["m"], values["layers"], values["phi"], values["eps"],
+                               spread=values["spread"], seed=values["seed"])
+    base = column.m + column.layers % 2
+    return column.particles[0].size + base, column.layers * column.contacts_per_row
+
+
+def network_curve(page) -> list[float]:
+    curves = page.evaluate(DATA, "curves")
+    return curves["ys"][curves["label"].index("force network")]
+
+
+def redraws(page) -> int:
+    return page.evaluate(f"() => {STATUS}.redraw[0]")
+
+
+def scene_in_address_bar(page) -> dict[str, str]:
+    return {k: v[0] for k, v in parse_qs(urlparse(page.url).query).items()}
+
+
+@pytest.mark.browser
+def test_the_page_draws_every_particle_and_contact(open_page):
+    page = open_page()
+    particles, contacts = expected_counts(Scene().values())
+    assert len(page.evaluate(DATA, "particles")["x"]) == particles
+    assert len(page.evaluate(DATA, "contacts")["x0"]) == contacts
+    assert page.evaluate(f"() => {STATUS}.text[0]").startswith("Computed in ")
+    sizes = page.evaluate(FIGURES)
+    for name in ("force-map", "base-curve", "saturation-3d"):  # plots fill the page
+        width, height = sizes[name]
+        assert width > VIEWPORT["width"] / 5 and height > VIEWPORT["height"] / 4, name
+    # The address bar holds the scene on screen.
+    page.wait_for_function("() => window.location.search.includes('phi=15')")
+    assert scene_in_address_bar(page) == Scene().to_query()
+
+
+@pytest.mark.browser
+def test_a_preset_shows_its_figure_and_the_screenshot(open_page):
+    page = open_page()
+    before = redraws(page)
+    page.locator(".preset-fig3c button").click()
+    page.wait_for_function(REDRAWN, arg=before)
+    page.locator(".notice-caption", has_text="Fig. 3c").wait_for()
+    assert len(page.evaluate(DATA, "loads")["x"]) == 2  # the two central grains of m = 10
+    page.mouse.move(5, 890)  # no tooltip on the picture
+    page.wait_for_timeout(500)
+    page.screenshot(path=str(ASSETS / "explorer.png"))
+
+
+@pytest.mark.browser
+def test_the_phi_slider_redraws_the_base_pressure_curve_live(open_page):
+    page = open_page()
+    curve = network_curve(page)
+    positions = page.evaluate(DATA, "contacts")["x0"]
+    before = redraws(page)
+    page.locator(".control-phi .noUi-handle").focus()
+    page.keyboard.press("ArrowRight")
+    page.wait_for_function(REDRAWN, arg=before)
+    after = network_curve(page)
+    assert len(after) == len(curve) and not np.allclose(after, curve)
+    assert after[-1] < curve[-1]  # more wall friction, less load on the base
+    assert page.evaluate(DATA, "contacts")["x0"] == positions  # only forces were sent
+    page.wait_for_function("() => window.location.search.includes('phi=15.5')")
+    # The same link opens the same picture.
+    again = open_page("?" + urlparse(page.url).query)
+    assert network_curve(again) == after
+
+
+@pytest.mark.browser
+def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page):
+    page = open_page()
+    forces = page.evaluate(DATA, "contacts")["force"]
+    status = page.evaluate(f"() => {STATUS}.text[0]")
+    box = page.locator(".control-eps input")
+    box.fill("40")
+    box.press("Enter")
+    notice = page.locator(".notice-refused")
+    notice.wait_for()
+    text = notice.inner_text()
+    assert text.startswith("Refused eps = 40")
+    assert "theta + eps must stay below 90 degrees" in text
+    assert "The picture still shows eps = 15" in text
+    # The control shows what the picture was drawn with.
+    expect(page.locator(".control-eps input")).to_have_value("15")
+    assert page.evaluate(DATA, "contacts")["force"] == forces
+    assert page.evaluate(f"() => {STATUS}.text[0]") == status
+    page.mouse.move(5, 890)
+    page.screenshot(path=str(ASSETS / "explorer-refused.png"))
+
+
+@pytest.mark.browser
+def test_a_link_out_of_range_opens_the_nearest_valid_scene_with_a_message(open_page):
+    page = open_page("?eps=40&m=0&layers=30")
+    text = page.locator(".notice-refused").inner_text()
+    assert "m = 0 lies outside [1, 100000]; took 1" in text
+    assert "theta + eps must stay below 90 degrees" in text
+    page.wait_for_function("() => window.location.search.includes('m=1&')")
+    drawn = scene_in_address_bar(page)
+    eps = float(drawn["eps"])
+    values = {**Scene().values(), "m": 1, "layers": 30, "eps": eps}
+    column = granpack.Column2D(1, 30, values["phi"], 40.0 - 30.0, spread=values["spread"],
+                               seed=values["seed"])
+    limit = 90.0 - math.degrees(float(column.theta.max()))  # the model's, for this packing
+    assert limit - Scene.param.eps.step <= eps < limit
+    particles, contacts = expected_counts(values)
+    assert len(page.evaluate(DATA, "particles")["x"]) == particles
+    assert len(page.evaluate(DATA, "contacts")["x0"]) == contacts
