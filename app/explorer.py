@@ -18,7 +18,7 @@ import math
 import numbers
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlencode
@@ -27,6 +27,7 @@ import numpy as np
 import param
 import yaml
 from adapters import base_area, janssen_slab_curve, meanfield3d_inputs
+from background import EnsembleCurve, EnsembleRunner
 from views import (
     BaseCurvePlot,
     Curves,
@@ -46,7 +47,7 @@ from granpack import (
     data,
     solve_network,
 )
-from granpack.geometry import MAX_LAYERS, MAX_M, MAX_SPREAD
+from granpack.geometry import MAX_SPREAD
 from granpack.janssen import janssen_saturation, k_jaky
 from granpack.meanfield2d import meanfield_curve, meanfield_saturation
 from granpack.network import LOADS
@@ -61,6 +62,25 @@ MAX_DRAWN_CONTACTS = 1_000_000
 #: well inside the model's 1e12 N for every column the explorer draws.
 MAX_MAGNITUDE = 1e6
 MAX_SEED = 2**63 - 1
+#: Caps on the scene for a served room, far inside the model's own limits (m <= 1e5,
+#: layers <= 1e7): 1000 grains per layer is already past what the 420 px map can show,
+#: and a column saturates within a few hundred layers, so 1e5 layers is far past it.
+#: The product stays capped by MAX_DRAWN_CONTACTS: one picture holds at most about
+#: 30 MB (the forces, the tension flags and their float32 copies for the browser).
+MAX_SCENE_M = 1000
+MAX_SCENE_LAYERS = 100_000
+#: Containers up to 1000 mean grain radii: the experiments span about 7 to 35.
+MAX_R_RATIO = 1000.0
+#: The ensemble (fidelity level 4) for a served room: at most this many packings, of a
+#: column at most MAX_ENSEMBLE_LAYERS deep (its sweep costs about 0.2 ms a row whatever
+#: K, so that one chunk of packings takes at most about a second, and a superseded
+#: ensemble stops within it); at most MAX_ENSEMBLE_CONTACTS contact forces (about 2 s
+#: of one worker at 1e8 a second) and MAX_ENSEMBLE_ENTRIES base-curve entries K x
+#: layers kept (16 MB), for one ensemble of one session.
+MAX_PACKINGS = 1000
+MAX_ENSEMBLE_LAYERS = 5000
+MAX_ENSEMBLE_CONTACTS = 200_000_000
+MAX_ENSEMBLE_ENTRIES = 2_000_000
 #: Li et al. 2010 used 3 mm and 5 mm beads (diameters): their mean radii r_a, m.
 GRAIN_RADII = {"3 mm grains": 1.5e-3, "5 mm grains": 2.5e-3}
 #: Diameter range of the 3-D plot, mm: the experiments span 21 to 104 mm.
@@ -75,8 +95,70 @@ COMPARE_WIDTHS = (0.5, 0.75)
 UNITS = {"phi": "degrees", "eps": "degrees", "magnitude": "grain weights"}
 
 
-class Scene(param.Parameterized):
-    """Everything a person sets in the explorer; the bounds are the model's own."""
+class Bounded(param.Parameterized):
+    """Parameters refused outside their bounds with a message naming the valid range.
+
+    The bounds live on the parameters themselves, so a value is refused wherever it
+    comes from: a slider, a link, or a value sent straight over the websocket.
+    """
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """The parameter names, without param's own ``name``."""
+        return tuple(p for p in cls.param if p != "name")
+
+    @classmethod
+    def describe(cls, name: str) -> str:
+        """The valid range of a parameter, as a person reads it: ``[0, 90) degrees``."""
+        p = cls.param[name]
+        if isinstance(p, param.Selector):
+            return "one of " + ", ".join(map(str, p.objects))
+        if isinstance(p, param.Boolean):
+            return "true or false"
+        lo, hi = p.bounds
+        inc_lo, inc_hi = p.inclusive_bounds
+        text = f"{'[' if inc_lo else '('}{lo:g}, {'∞' if hi is None else f'{hi:g}'}" \
+            f"{']' if inc_hi and hi is not None else ')'}"
+        unit = UNITS.get(name)
+        return f"{text} {unit}" if unit else text
+
+    @classmethod
+    def check(cls, name: str, value: object) -> Any:
+        """Return ``value`` if parameter ``name`` can take it, else raise naming its range."""
+        if name not in cls.names():
+            raise KeyError(f"no {cls.__name__} parameter {name!r}")
+        p = cls.param[name]
+        if isinstance(p, param.Selector):
+            if value not in p.objects:
+                raise ValueError(f"{name} must be {cls.describe(name)}; got {value!r}")
+            return value
+        if isinstance(p, param.Boolean):
+            if not isinstance(value, bool | np.bool_):
+                raise TypeError(f"{name} must be true or false; got {value!r}")
+            return bool(value)
+        integral = isinstance(p, param.Integer)
+        if not integral and isinstance(value, numbers.Real) and not isinstance(value, bool):
+            # A slider sends 15.499999999999998 for 15.5: keep nine decimals.
+            value = round(float(value), 9) if math.isfinite(value) else value
+        kind = numbers.Integral if integral else numbers.Real
+        if isinstance(value, bool | np.bool_) or not isinstance(value, kind):
+            raise TypeError(f"{name} must be a {'whole' if integral else 'real'} number in "
+                            f"{cls.describe(name)}; got {value!r}")
+        if not integral and not math.isfinite(value):
+            raise ValueError(f"{name} must be a finite number in {cls.describe(name)}; "
+                             f"got {value}")
+        lo, hi = p.bounds
+        inc_lo, inc_hi = p.inclusive_bounds
+        if (lo is not None and (value < lo or (value == lo and not inc_lo))) or (
+            hi is not None and (value > hi or (value == hi and not inc_hi))
+        ):
+            raise ValueError(f"{name} must lie in {cls.describe(name)}; got {value:g}")
+        return int(value) if integral else float(value)
+
+
+class Scene(Bounded):
+    """Everything a person sets in the explorer; the bounds are the model's own, capped
+    for a served room (see MAX_SCENE_M)."""
 
     phi = param.Number(
         15.0, bounds=(0.0, RIGHT_ANGLE), inclusive_bounds=(True, False),
@@ -94,11 +176,11 @@ class Scene(param.Parameterized):
             "grains, so ε < 30°).",
     )
     m = param.Integer(
-        10, bounds=(1, MAX_M), softbounds=(1, 60), label="Grains per layer m",
+        10, bounds=(1, MAX_SCENE_M), softbounds=(1, 60), label="Grains per layer m",
         doc="Grains in the narrow layers; the wide layers, which touch the walls, hold m + 1.",
     )
     layers = param.Integer(
-        60, bounds=(1, MAX_LAYERS), softbounds=(1, 1000), label="Layers",
+        60, bounds=(1, MAX_SCENE_LAYERS), softbounds=(1, 1000), label="Layers",
         doc="Number of layers in the column, counted from the top.",
     )
     load = param.Selector(
@@ -121,7 +203,7 @@ class Scene(param.Parameterized):
         doc="Seed of the radius draw: the same seed gives the same column.",
     )
     r_ratio = param.Number(
-        20.0, bounds=(1.0, None), inclusive_bounds=(False, True), softbounds=(2.0, 40.0),
+        20.0, bounds=(1.0, MAX_R_RATIO), inclusive_bounds=(False, True), softbounds=(2.0, 40.0),
         step=0.5, label="3-D: R / r_a",
         doc="Container radius over mean grain radius for the 3-D model (Fig. 7). "
             "It needs (R − r_a) / r_m ≥ √3 (eq. 18).",
@@ -135,48 +217,6 @@ class Scene(param.Parameterized):
     def values(self) -> dict[str, Any]:
         """The scene as a plain dict, parameter name -> value."""
         return {name: getattr(self, name) for name in SCENE_PARAMS}
-
-    @classmethod
-    def describe(cls, name: str) -> str:
-        """The valid range of a parameter, as a person reads it: ``[0, 90) degrees``."""
-        p = cls.param[name]
-        if isinstance(p, param.Selector):
-            return "one of " + ", ".join(map(str, p.objects))
-        lo, hi = p.bounds
-        inc_lo, inc_hi = p.inclusive_bounds
-        text = f"{'[' if inc_lo else '('}{lo:g}, {'∞' if hi is None else f'{hi:g}'}" \
-            f"{']' if inc_hi and hi is not None else ')'}"
-        unit = UNITS.get(name)
-        return f"{text} {unit}" if unit else text
-
-    @classmethod
-    def check(cls, name: str, value: object) -> Any:
-        """Return ``value`` if parameter ``name`` can take it, else raise naming its range."""
-        if name not in SCENE_PARAMS:
-            raise KeyError(f"no scene parameter {name!r}")
-        p = cls.param[name]
-        if isinstance(p, param.Selector):
-            if value not in p.objects:
-                raise ValueError(f"{name} must be {cls.describe(name)}; got {value!r}")
-            return value
-        integral = isinstance(p, param.Integer)
-        if not integral and isinstance(value, numbers.Real) and not isinstance(value, bool):
-            # A slider sends 15.499999999999998 for 15.5: keep nine decimals.
-            value = round(float(value), 9) if math.isfinite(value) else value
-        kind = numbers.Integral if integral else numbers.Real
-        if isinstance(value, bool | np.bool_) or not isinstance(value, kind):
-            raise TypeError(f"{name} must be a {'whole' if integral else 'real'} number in "
-                            f"{cls.describe(name)}; got {value!r}")
-        if not integral and not math.isfinite(value):
-            raise ValueError(f"{name} must be a finite number in {cls.describe(name)}; "
-                             f"got {value}")
-        lo, hi = p.bounds
-        inc_lo, inc_hi = p.inclusive_bounds
-        if (lo is not None and (value < lo or (value == lo and not inc_lo))) or (
-            hi is not None and (value > hi or (value == hi and not inc_hi))
-        ):
-            raise ValueError(f"{name} must lie in {cls.describe(name)}; got {value:g}")
-        return int(value) if integral else float(value)
 
     @classmethod
     def nearest(cls, name: str, value: float) -> float:
@@ -211,7 +251,24 @@ class Scene(param.Parameterized):
                 for name, v in self.values().items()}
 
 
-SCENE_PARAMS = tuple(p for p in Scene.param if p != "name")
+SCENE_PARAMS = Scene.names()
+
+
+class EnsembleView(Bounded):
+    """Whether the base-pressure plot shows the ensemble of K packings (fidelity level 4)."""
+
+    ensemble = param.Boolean(
+        False, label="Ensemble of K packings",
+        doc="Draw the mean base curve and the 5-95 % band of K packings (seeds seed to "
+            "seed + K − 1) on the base-pressure plot. Computed only while on.",
+    )
+    packings = param.Integer(
+        200, bounds=(2, MAX_PACKINGS), softbounds=(2, MAX_PACKINGS), label="Packings K",
+        doc="Number of packings in the ensemble, each drawn with a seed of its own.",
+    )
+
+
+VIEW_PARAMS = EnsembleView.names()
 #: Parameters that can be moved continuously towards a valid scene (see ``nearest_valid``).
 NUMERIC = ("phi", "eps", "m", "layers", "magnitude", "spread", "r_ratio")
 
@@ -400,6 +457,9 @@ class Picture:
     janssen_3d: tuple[np.ndarray, np.ndarray]
     title_3d: str
     seconds: float
+    #: Seconds each fidelity level took for this picture: "network", "mean field",
+    #: "Janssen" (the ensemble, level 4, comes later, off the event loop).
+    levels: dict[str, float] = field(default_factory=dict)
 
 
 class Explorer(param.Parameterized):
@@ -411,6 +471,8 @@ class Explorer(param.Parameterized):
     caption = param.String("", doc="What the preset on screen shows; cleared once the "
                                    "scene moves away from it.")
     drawn = param.Dict({}, doc="The scene the picture on screen was drawn with.")
+    progress = param.Integer(0, bounds=(0, 100), doc="Share of the ensemble's packings "
+                                                     "solved so far, percent.")
 
     def __init__(self, scene: Scene | None = None, **params: Any) -> None:
         super().__init__(**params)
@@ -427,23 +489,39 @@ class Explorer(param.Parameterized):
         self._narrow: dict[tuple, float] = {}
         self._preset: dict[str, Any] | None = None
         self._reverting = False
+        #: The ensemble view's settings and its runner: inline until ``serving.attach``
+        #: moves it onto the shared workers of a served session.
+        self.view = EnsembleView()
+        self.runner = EnsembleRunner()
+        self.ensemble: EnsembleCurve | None = None
         self.good = self.scene.values()
-        self.picture = self.compute(self.good)
+        self.picture: Picture | None = self.compute(self.good)
         self._show(self.picture)
         self.scene.param.watch(self._changed, list(SCENE_PARAMS))
+        self.view.param.watch(self._view_changed, list(VIEW_PARAMS))
 
     # -- what a person does ----------------------------------------------------------------
 
     def request(self, name: str, value: object) -> bool:
-        """Set one parameter from a control; False (with a message) if it is refused."""
+        """Set one parameter from a control; False (with a message) if it is refused.
+
+        ``name`` is a :class:`Scene` parameter or one of the ensemble view's.
+        """
+        owner = self.view if name in VIEW_PARAMS else self.scene
         try:
-            value = Scene.check(name, value)
+            value = type(owner).check(name, value)
         except (TypeError, ValueError) as exc:
-            self.message = f"Refused: {exc}. The picture still shows {name} = " \
-                           f"{_fmt(self.good[name])}."
+            kept = getattr(owner, name) if owner is self.view else self.good[name]
+            self.message = f"Refused: {exc}. The picture still shows {name} = {_fmt(kept)}."
             return False
-        self.scene.param.update(**{name: value})
-        return getattr(self.scene, name) == value
+        owner.param.update(**{name: value})
+        return getattr(owner, name) == value
+
+    def release(self) -> None:
+        """Let go of every array: the session is gone. Stops its ensemble at once."""
+        self.runner.cancel()
+        self._columns, self._solved, self._narrow = {}, None, {}
+        self.picture = self.ensemble = None
 
     def apply_preset(self, key: str) -> None:
         """Show one of the paper's figures: the preset's scene over the defaults."""
@@ -471,7 +549,9 @@ class Explorer(param.Parameterized):
         self.message = ""
         if values != self._preset:
             self.caption = ""
+        self.ensemble = None  # the old scene's ensemble is no longer what is drawn
         self._show(picture)
+        self._start_ensemble()
 
     def _refuse(self, values: dict[str, Any], exc: Exception) -> None:
         changed = [n for n in SCENE_PARAMS if values[n] != self.good[n]]
@@ -491,11 +571,13 @@ class Explorer(param.Parameterized):
         column = self._column_for(values)
         load = values["load"]
         top = top_load(column, load, values["magnitude"])
+        levels: dict[str, float] = {}
         network = self._network_for(column, load, top)
-        curves = self._curves(column, network, values, top)
+        levels["network"] = time.perf_counter() - start
+        curves = self._curves(column, network, values, top, levels)
         lines, janssen_3d, title = self._saturation(column, values["r_ratio"])
         return Picture(dict(values), network, curves, lines, janssen_3d, title,
-                       time.perf_counter() - start)
+                       time.perf_counter() - start, levels)
 
     def _column_for(self, values: Mapping[str, Any]) -> Column2D:
         key = tuple(values[n] for n in ("m", "layers", "phi", "eps", "spread", "seed"))
@@ -514,7 +596,8 @@ class Explorer(param.Parameterized):
         return network
 
     def _curves(self, column: Column2D, network: Network2D, values: Mapping[str, Any],
-                top: float) -> Curves:
+                top: float, levels: dict[str, float] | None = None) -> Curves:
+        levels = {} if levels is None else levels
         area = base_area(column)
         try:
             sat: float | None = meanfield_saturation(column) / area
@@ -531,11 +614,17 @@ class Explorer(param.Parameterized):
                 curve = base_curve(other, values["load"],
                                    top_load(other, values["load"], values["magnitude"]))
                 compare.append((f"m = {m}", curve.vertical_load / base_area(other)))
+        start = time.perf_counter()
+        meanfield = meanfield_curve(column, top) / area
+        levels["mean field"] = time.perf_counter() - start
+        start = time.perf_counter()
+        janssen = janssen_slab_curve(column, top)
+        levels["Janssen"] = time.perf_counter() - start
         return Curves(
             layers=np.arange(1, column.layers + 1),
             network=network.base_pressure,
-            meanfield=meanfield_curve(column, top) / area,
-            janssen=janssen_slab_curve(column, top),
+            meanfield=meanfield,
+            janssen=janssen,
             saturation=sat,
             compare=compare,
         )
@@ -596,16 +685,101 @@ class Explorer(param.Parameterized):
                      image=self.map.mode == "image")
 
     def _report(self, picture: Picture, seconds: float, image: bool = False) -> None:
+        """Say what was drawn, by which fidelity level, and how long each took."""
+        self._last_report = (picture, seconds, image)
         net = picture.network
         column = net.column
         tension = int(np.count_nonzero(net.tension))
         strain = (f"{tension:,} contacts in tension (blue): the model no longer holds there"
                   if tension else "no contact in tension")
         self.drawn = dict(picture.values)
+        # Each fidelity level and its time; the map and the blue curve are the network's.
+        levels = ", ".join(f"{name} {_duration(t)}" for name, t in picture.levels.items())
         self.status = status = (
-            f"Computed in {1e3 * seconds:.0f} ms · {column.m} × {column.layers} column, "
+            f"Computed in {1e3 * seconds:.0f} ms"
+            f"{f' ({levels}{self._ensemble_status()})' if levels else ''} · "
+            f"{column.m} × {column.layers} column, "
             f"{column.layers * column.contacts_per_row:,} contacts"
             f"{' (drawn as an image)' if image else ''} · "
             f"f_max = {float(np.abs(net.forces).max()):.3g} N · {strain}"
         )
         self.status_bar.show(status, urlencode(self.scene.to_query()))
+
+    # -- the ensemble (fidelity level 4), only while its view is on -----------------------
+
+    def _ensemble_status(self) -> str:
+        if not self.view.ensemble:
+            return ""
+        curve = self.ensemble
+        if curve is None:
+            return f", ensemble of {self.view.packings} packings: waiting"
+        if curve.complete:
+            return f", ensemble of {curve.total} packings {_duration(curve.seconds)}"
+        return (f", ensemble {curve.done} of {curve.total} packings "
+                f"({100 * curve.done // curve.total} %)")
+
+    def _view_changed(self, *events: param.parameterized.Event) -> None:
+        self._start_ensemble()
+        self._rereport()  # the status line says whether the ensemble is on
+
+    def _start_ensemble(self) -> None:
+        """Solve the ensemble of the scene on screen, superseding any older one; or drop
+        it if its view is off. Partial results arrive in :meth:`_ensemble_arrived`."""
+        self.ensemble = None
+        self.progress = 0
+        self.curve.clear_ensemble()
+        if not self.view.ensemble or self.picture is None:
+            self.runner.cancel()
+            return
+        column = self._column_for(self.good)
+        K = self.view.packings
+        try:
+            check_ensemble(column, K)
+        except ValueError as exc:
+            self.runner.cancel()
+            self.message = f"Ensemble refused: {exc}."
+            return
+        top = top_load(column, self.good["load"], self.good["magnitude"])
+        self.runner.start(column, K, self.good["load"], top, self._ensemble_arrived,
+                          self._ensemble_refused)
+
+    def _ensemble_arrived(self, curve: EnsembleCurve) -> None:
+        self.ensemble = curve
+        self.progress = 100 * curve.done // curve.total
+        self.curve.show_ensemble(curve.mean, curve.low, curve.high)
+        self._rereport()
+
+    def _ensemble_refused(self, exc: Exception) -> None:
+        self.message = f"Ensemble refused: {exc}."
+        self.curve.clear_ensemble()
+
+    def _rereport(self) -> None:
+        if getattr(self, "_last_report", None) is not None:
+            self._report(*self._last_report)
+
+
+def _duration(seconds: float) -> str:
+    """A duration as a person reads it in a status line: 0.3 ms, 42 ms, 1.4 s."""
+    if seconds >= 1.0:
+        return f"{seconds:.1f} s"
+    ms = 1e3 * seconds
+    return f"{ms:.1f} ms" if ms < 10 else f"{ms:.0f} ms"
+
+
+def check_ensemble(column: Column2D, K: int) -> None:
+    """Refuse an ensemble too large for a served room (MAX_ENSEMBLE_LAYERS,
+    MAX_ENSEMBLE_CONTACTS and MAX_ENSEMBLE_ENTRIES), naming the cap."""
+    if column.layers > MAX_ENSEMBLE_LAYERS:
+        raise ValueError(f"the ensemble is drawn for columns of at most "
+                         f"{MAX_ENSEMBLE_LAYERS:,} layers; this one has {column.layers:,}")
+    contacts = K * column.layers * column.contacts_per_row
+    if contacts > MAX_ENSEMBLE_CONTACTS:
+        raise ValueError(
+            f"K × layers × 2m must be at most {MAX_ENSEMBLE_CONTACTS:,} contact forces; "
+            f"got {K:,} × {column.layers:,} × {column.contacts_per_row:,} = {contacts:,}"
+        )
+    if K * column.layers > MAX_ENSEMBLE_ENTRIES:
+        raise ValueError(
+            f"K × layers must be at most {MAX_ENSEMBLE_ENTRIES:,} curve entries; "
+            f"got {K:,} × {column.layers:,} = {K * column.layers:,}"
+        )

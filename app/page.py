@@ -15,7 +15,9 @@ from typing import Any
 
 import panel as pn
 import param
-from explorer import Explorer, Scene, scene_from_query
+import serving
+from bokeh.model import Model
+from explorer import VIEW_PARAMS, EnsembleView, Explorer, Scene, scene_from_query
 
 PROJECTOR_CSS = """
 :host { --base-font: 16px; }
@@ -49,9 +51,18 @@ class _Live:
 
     _debounce = 5
 
+    #: Told of a value this widget's own parameters refused, (widget, {property: value}):
+    #: a value sent straight over the websocket, past what the control would send.
+    on_refused: Callable[[pn.widgets.Widget, dict[str, Any]], None] | None = None
+
     def _process_events(self, events: dict[str, Any]) -> None:
         with pn.io.hold():
-            super()._process_events(events)
+            try:
+                super()._process_events(events)
+            except (TypeError, ValueError, IndexError, KeyError):
+                if self.on_refused is None:
+                    raise
+                self.on_refused(self, events)
 
 
 class _LiveFloatSlider(_Live, pn.widgets.FloatSlider):
@@ -88,8 +99,8 @@ class LiveIntSlider(pn.widgets.EditableIntSlider):
     _input_widget = _LiveIntInput
 
 
-def _control(scene: Scene, name: str) -> pn.widgets.Widget:
-    p = Scene.param[name]
+def _control(scene: Scene | EnsembleView, name: str) -> pn.widgets.Widget:
+    p = type(scene).param[name]
     value = getattr(scene, name)
     common: dict[str, Any] = dict(sizing_mode="stretch_width", stylesheets=[PROJECTOR_CSS],
                                   css_classes=[f"control-{name}"])
@@ -120,18 +131,86 @@ def _apply_preset(explorer: Explorer, key: str, event: param.parameterized.Event
 
 
 def _link(explorer: Explorer, widget: pn.widgets.Widget, name: str) -> None:
+    owner = explorer.view if name in VIEW_PARAMS else explorer.scene
+
     def send(event: param.parameterized.Event) -> None:
         with pn.io.hold():  # every change of one redraw goes to the browser in one message
             if not explorer.request(name, event.new):
-                widget.value = getattr(explorer.scene, name)  # show what the picture uses
+                widget.value = getattr(owner, name)  # show what the picture uses
 
     def receive(event: param.parameterized.Event) -> None:
         # The scene's value now, not the event's: a refused value has been put back by
         # the time this runs, and the control must show the value that was drawn.
-        widget.value = getattr(explorer.scene, name)
+        widget.value = getattr(owner, name)
 
     widget.param.watch(send, "value")
-    explorer.scene.param.watch(receive, name)
+    owner.param.watch(receive, name)
+
+
+def _parts(widget: pn.widgets.Widget) -> list[pn.widgets.Widget]:
+    """A control and the widgets inside it (the slider and the box of an editable one)."""
+    inner = [getattr(widget, part, None) for part in ("_slider", "_value_edit")]
+    return [widget, *(w for w in inner if isinstance(w, pn.widgets.Widget))]
+
+
+def _put_back(widget: pn.widgets.Widget, value: object) -> None:
+    """Make the browser's copy of ``widget`` show ``value`` again."""
+    if isinstance(widget, pn.widgets.RadioButtonGroup) or widget.value == value:
+        widget.param.trigger("value")  # the server holds it; the browser does not
+    else:
+        widget.value = value
+
+
+def _guard(explorer: Explorer, controls: dict[str, pn.widgets.Widget]) -> Callable:
+    """Have the explorer refuse, in its own words, what the controls' parameters or
+    Bokeh's typed properties refused, and put the control back to the picture's value.
+
+    Returns the handler for values Bokeh refused (``serving.attach``).
+    """
+    def refuse(name: str, value: object) -> None:
+        with pn.io.hold():
+            explorer.request(name, value)  # says why, naming the range
+            owner = explorer.view if name in VIEW_PARAMS else explorer.scene
+            for part in _parts(controls[name]):
+                _put_back(part, getattr(owner, name))
+
+    for name, widget in controls.items():
+        for part in _parts(widget):
+            if isinstance(part, _Live):
+                part.on_refused = lambda w, events, name=name: refuse(
+                    name, events.get("value", next(iter(events.values()), None)))
+
+    def bokeh_refused(model: Model, attr: str, value: object) -> None:
+        for name, widget in controls.items():
+            if any(m is model for part in _parts(widget) for m, _ in part._models.values()):
+                refuse(name, value)
+                serving.resend(model, attr)
+                return
+    return bokeh_refused
+
+
+def _ensemble_controls(explorer: Explorer,
+                       widgets: dict[str, pn.widgets.Widget]) -> list[pn.viewable.Viewable]:
+    """The ensemble view's switch, its K and its progress bar (fidelity level 4)."""
+    p = EnsembleView.param["ensemble"]
+    switch = pn.widgets.Checkbox(name=p.label, value=explorer.view.ensemble,
+                                 stylesheets=[PROJECTOR_CSS], css_classes=["control-ensemble"],
+                                 margin=(12, 10, 4, 10))
+    widgets["ensemble"] = switch
+    widgets["packings"] = packings = _control(explorer.view, "packings")
+    for name in VIEW_PARAMS:
+        _link(explorer, widgets[name], name)
+    progress = pn.indicators.Progress(value=0, max=100, visible=False, height=16,
+                                      sizing_mode="stretch_width", margin=(0, 10),
+                                      css_classes=["ensemble-progress"])
+
+    def follow(*_: param.parameterized.Event) -> None:
+        progress.value = explorer.progress
+        progress.visible = explorer.view.ensemble and explorer.progress < 100
+
+    explorer.param.watch(follow, "progress")
+    explorer.view.param.watch(follow, "ensemble")
+    return [switch, packings, progress]
 
 
 def _labelled(name: str, widget: pn.widgets.Widget) -> pn.Column:
@@ -157,6 +236,7 @@ def configure() -> None:
     """Load Panel's extensions for a served page, with fonts sized for a projector."""
     # Bokeh widgets read their font size from this variable, through their shadow roots.
     pn.extension(design="native", global_css=[":root { --bokeh-font-size: 16px; }"])
+    serving.install_patch_guard()
 
 
 def bokeh_plots(explorer: Explorer) -> tuple[pn.viewable.Viewable, ...]:
@@ -194,15 +274,16 @@ def build_page(
     explorer = explorer_type(scene)
     explorer.message = note
 
-    controls = []
+    controls, widgets = [], {}
     for name in Scene.param:
         if name == "name":
             continue
-        widget = _control(scene, name)
+        widgets[name] = widget = _control(scene, name)
         _link(explorer, widget, name)
         controls.append(_labelled(name, widget) if name in CHOICES else widget)
         if name == "magnitude":
             magnitude = widget
+    controls.extend(_ensemble_controls(explorer, widgets))
     magnitude.disabled = scene.load == "none"
     scene.param.watch(lambda e: setattr(magnitude, "disabled", e.new == "none"), "load")
 
@@ -246,4 +327,5 @@ def build_page(
     page = pn.Column(header, pn.Row(sidebar, main, sizing_mode="stretch_both"),
                      sizing_mode="stretch_both", styles={"height": "100vh"})
     page.explorer = explorer  # for tests and benchmarks that drive the page
+    serving.attach(explorer, page, on_refused=_guard(explorer, widgets))
     return page

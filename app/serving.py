@@ -18,6 +18,8 @@ the session's refusal handler for the same message, and the session goes on.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import gc
 import logging
 import sys
@@ -53,9 +55,26 @@ _refusers: weakref.WeakKeyDictionary[Document, Callable[[Model, str, object], No
 )
 
 
+def _libc_trim() -> Callable[[int], int] | None:
+    try:
+        return ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6").malloc_trim
+    except (OSError, AttributeError):  # not glibc: its allocator keeps what it keeps
+        return None
+
+
+_trim = _libc_trim()
+
+
 def alive() -> int:
-    """Explorers still alive in this process, after a garbage collection."""
+    """Explorers still alive in this process, after a garbage collection.
+
+    Then glibc is asked to hand the freed heap back to the system: without it the
+    server's resident memory stays at its peak for as long as it runs, though it is
+    reused by the next sessions.
+    """
     gc.collect()
+    if _trim is not None:
+        _trim(0)
     return len(_alive)
 
 

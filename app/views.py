@@ -47,6 +47,8 @@ GRAIN_FILL, GRAIN_LINE, BASE_FILL = "#ecebe6", "#a3a3a3", "#8f8f8f"
 LOAD_COLOR = "#1b7f3b"
 #: Colours of the series in the line plots (colour-blind safe, Okabe-Ito).
 BLUE, ORANGE, GREEN, GREY = "#0072b2", "#e69f00", "#009e73", "#555555"
+#: The ensemble (fidelity level 4): its mean curve and its 5-95 % band.
+ENSEMBLE_COLOR, BAND_ALPHA = "#cc79a7", 0.3
 COMPARE_COLORS = ("#9ecae1", "#6baed6", "#4292c6", "#2171b5", "#08519c")
 #: Bokeh's named dashes, and the same as SVG dash arrays for the HTML legends.
 DASHES = {"solid": "", "dashed": "6", "dotted": "2 4", "dashdot": "6 4 2 4"}
@@ -70,14 +72,28 @@ def _figure(name: str, x_label: str, y_label: str, **kwargs) -> figure:
     return fig
 
 
-def _f32(values: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(values, dtype=np.float32)
+#: Shorter arrays go to the browser as JSON lists: Bokeh sends each numpy array as two
+#: websocket frames of its own, which costs more than the numbers of a short one.
+BINARY_MIN = 256
+
+
+def _f32(values: Sequence[float] | np.ndarray) -> np.ndarray | list[float]:
+    """Numbers as the browser gets them: float32 (7 digits), binary only when long."""
+    arr = np.asarray(values, dtype=np.float32)
+    if arr.ndim != 1 or arr.size >= BINARY_MIN:
+        return np.ascontiguousarray(arr)
+    return [float(f"{x:.7g}") for x in arr.tolist()]
+
+
+def _ints(values: np.ndarray) -> np.ndarray | list[int]:
+    arr = np.asarray(values, dtype=np.int32)
+    return arr if arr.size >= BINARY_MIN else arr.tolist()
 
 
 def _same(old: Sequence | None, new: Sequence) -> bool:
     if old is None or len(old) != len(new):
         return False
-    if len(new) and isinstance(new[0], np.ndarray):  # one array per glyph
+    if len(new) and isinstance(new[0], np.ndarray | list):  # one array per glyph
         return all(np.array_equal(a, b) for a, b in zip(old, new, strict=True))
     return bool(np.array_equal(np.asarray(old), np.asarray(new)))
 
@@ -373,7 +389,11 @@ class BaseCurvePlot:
     legend = legend_html(
         [([line_swatch(c, w, d)], label) for label, (c, w, d) in CURVE_STYLES.items()]
         + [([line_swatch(COMPARE_COLORS[1], 2), line_swatch(COMPARE_COLORS[3], 2)],
-            "compared curves, labelled")]
+            "compared curves, labelled"),
+           ([line_swatch(ENSEMBLE_COLOR, 3, "dashed"),
+             _svg(f'<rect x="2" y="2" width="30" height="10" fill="{ENSEMBLE_COLOR}" '
+                  f'fill-opacity="{BAND_ALPHA}"/>')],
+            "ensemble of K packings, when on: mean and 5-95 % band")]
     )
 
     def __init__(self) -> None:
@@ -385,8 +405,16 @@ class BaseCurvePlot:
         fig = _figure("base-curve", "column height (layers)", "base pressure (Pa)",
                       x_range=self.x.range, y_range=self.y.range)
         fig.yaxis.formatter = NumeralTickFormatter(format="0,0")
+        # The ensemble's band under every curve; both renderers are hidden while it is
+        # off, so that they cost the browser nothing then.
+        self.band = ColumnDataSource(dict(x=[], low=[], high=[], mean=[]),
+                                     name="ensemble")
+        self._band = fig.varea("x", "low", "high", source=self.band, visible=False,
+                               fill_color=ENSEMBLE_COLOR, fill_alpha=BAND_ALPHA)
         lines = fig.multi_line("xs", "ys", source=self.curves, line_color="color",
                                line_width="width", line_dash="dash")
+        self._mean = fig.line("x", "mean", source=self.band, visible=False,
+                              line_color=ENSEMBLE_COLOR, line_width=3, line_dash="dashed")
         fig.text("x", "y", text="text", source=self.texts, text_align="right",
                  text_baseline="bottom", text_font_size="14px", text_color="#333333",
                  y_offset=-3)
@@ -394,20 +422,32 @@ class BaseCurvePlot:
             ("", "@label"), ("layers", "$x{0}"), ("pressure", "$y{0,0} Pa")]))
         self.figure = fig
 
+    def show_ensemble(self, mean: np.ndarray, low: np.ndarray, high: np.ndarray) -> None:
+        """Draw the ensemble's mean base pressure and its 5-95 % band, Pa, (layers,)."""
+        layers = np.arange(1, mean.size + 1, dtype=np.int32)
+        _update(self.band, x=layers, low=_f32(low), high=_f32(high), mean=_f32(mean))
+        self._band.visible = self._mean.visible = True
+        self.y.fit(float(low.min()), float(high.max()))
+
+    def clear_ensemble(self) -> None:
+        """Hide the ensemble (its view is off, or its scene is gone)."""
+        self._band.visible = self._mean.visible = False
+        _update(self.band, x=[], low=[], high=[], mean=[])
+
     def line(self, label: str) -> np.ndarray:
         """The pressures of one curve as the browser has them (for tests), Pa."""
         return np.asarray(self.curves.data["ys"][list(self.curves.data["label"]).index(label)])
 
     def show(self, curves: Curves) -> None:
         """Replace the curves; columns and ranges that did not change are not re-sent."""
-        n = curves.layers.astype(np.int32)
-        last = int(n[-1])
+        n = _ints(curves.layers)
+        last = int(curves.layers[-1])
         rows = []  # drawn in order: compared curves underneath, the network on top
         for i, (label, p) in enumerate(curves.compare):
             rows.append((label, n, p, (COMPARE_COLORS[-1 - i % len(COMPARE_COLORS)], 2.0,
                                        "solid")))
         if curves.saturation is not None:
-            rows.append(("saturation (mean field)", np.array([int(n[0]), last], np.int32),
+            rows.append(("saturation (mean field)", [int(curves.layers[0]), last],
                          np.array([curves.saturation] * 2),
                          CURVE_STYLES["saturation (mean field)"]))
         for label, p in (("Janssen slab (K = 1 − sin ε)", curves.janssen),

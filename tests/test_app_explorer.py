@@ -15,8 +15,12 @@ import numpy as np
 import pytest
 
 APP = Path(__file__).resolve().parents[1] / "app"
-if str(APP) not in sys.path:  # `panel serve app` imports the app's modules by name
-    sys.path.insert(0, str(APP))
+# The app's modules import each other by name, as `panel serve app` runs them: app/ goes
+# first on the path, and modules of the same names imported from elsewhere are dropped.
+sys.path.insert(0, str(APP))
+for _name in ("adapters", "explorer", "page", "plain", "views"):
+    if _name in sys.modules and Path(sys.modules[_name].__file__).parent != APP:
+        del sys.modules[_name]
 
 import adapters  # noqa: E402
 import explorer  # noqa: E402
@@ -48,9 +52,11 @@ def e() -> Explorer:
     return Explorer()
 
 
-def test_bounds_are_the_models_own():
-    assert Scene.param.m.bounds == (1, geometry.MAX_M)
-    assert Scene.param.layers.bounds == (1, geometry.MAX_LAYERS)
+def test_bounds_are_the_models_own_capped_for_a_room():
+    assert Scene.param.m.bounds == (1, explorer.MAX_SCENE_M)
+    assert Scene.param.layers.bounds == (1, explorer.MAX_SCENE_LAYERS)
+    assert explorer.MAX_SCENE_M <= geometry.MAX_M
+    assert explorer.MAX_SCENE_LAYERS <= geometry.MAX_LAYERS
     assert Scene.param.spread.bounds == (0.0, geometry.MAX_SPREAD)
     assert Scene.param.load.objects == list(granpack.network.LOADS)
     for name in ("phi", "eps"):
@@ -161,7 +167,7 @@ def test_a_refused_combination_keeps_the_picture_and_says_why(e):
 
 @pytest.mark.parametrize(("name", "value", "says"), [
     ("phi", 90.0, "phi must lie in [0, 90) degrees; got 90"),
-    ("m", 0, "m must lie in [1, 100000]; got 0"),
+    ("m", 0, "m must lie in [1, 1000]; got 0"),
     ("m", 2.5, "m must be a whole number"),
     ("magnitude", -1.0, "magnitude must lie in [0, 1e+06] grain weights"),
     ("load", "sideways", "load must be one of none, uniform, point"),
@@ -250,12 +256,15 @@ def test_a_link_holds_the_scene():
 def test_a_link_out_of_range_opens_the_nearest_valid_scene():
     scene, note = scene_from_query({"layers": "2e7", "m": "-3", "load": "pt", "seed": "x",
                                     "spread": "0.3"})
-    assert scene.m == 1 and scene.layers == geometry.MAX_LAYERS // 20  # 1e6 contacts
+    assert scene.m == 1 and scene.layers == explorer.MAX_SCENE_LAYERS
     assert scene.load == "none" and scene.seed == Scene().seed and scene.spread == 0.3
-    assert "m = -3 lies outside [1, 100000]; took 1" in note
+    assert "m = -3 lies outside [1, 1000]; took 1" in note
+    assert "layers = 2e7 lies outside [1, 100000]; took 100000" in note
     assert "load = pt is not one of none, uniform, point" in note
     assert "seed = x is not a number in [0, 9.22337e+18]; kept 1" in note
-    # layers = 1e7 is in range but more than the explorer draws: only layers moves back.
+    # In range each, but more than the explorer draws together: only layers moves back.
+    scene, note = scene_from_query({"layers": "1e5", "m": "20"})
+    assert scene.m == 20 and scene.layers == explorer.MAX_DRAWN_CONTACTS // 40
     assert "at most 1,000,000 contacts for the explorer to draw" in note
     assert explorer.probe(scene.values()) is None
 

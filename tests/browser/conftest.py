@@ -1,12 +1,12 @@
 """The explorer served by ``panel serve app`` and opened in Debian's Chromium.
 
 One server per test session, on a free port of 127.0.0.1, started from the repository
-root exactly as the README starts it; one Chromium, one fresh page per test.
+root exactly as the README starts it; one Chromium (``tests/conftest.py``), one fresh
+page per test.
 """
 
 from __future__ import annotations
 
-import shutil
 import socket
 import subprocess
 import sys
@@ -16,42 +16,17 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from playwright.sync_api import Browser, Page, sync_playwright
+from playwright.sync_api import Browser, Page
 
 ROOT = Path(__file__).resolve().parents[2]
-APP = ROOT / "app"
-if str(APP) not in sys.path:  # the app's modules import each other by name, as served
-    sys.path.insert(0, str(APP))
 
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu",
-                 "--disable-background-networking"]
 #: A projector's 16:9.
 VIEWPORT = {"width": 1600, "height": 900}
 WAIT_MS = 60_000  # the longest wait for the page to answer, on a busy 2-core machine
 
-# What the browser holds: the data behind the plots and the status bar's text.
-STATUS = "Bokeh.documents[0].get_model_by_name('status').data"
-DATA = """(name) => {
-  // A ColumnDataSource's columns as plain arrays (the browser keeps typed arrays).
-  const plain = (v) => ArrayBuffer.isView(v) ? Array.from(v)
-                     : Array.isArray(v) ? v.map(plain) : v;
-  const data = Bokeh.documents[0].get_model_by_name(name).data;
-  return Object.fromEntries(Object.entries(data).map(([k, v]) => [k, plain(v)]));
-}"""
-# Width and height of each figure's canvas, by the figure's name.
-FIGURES = """() => {
-  const out = {}, todo = [...Bokeh.index.roots];
-  while (todo.length) {
-    const view = todo.pop();
-    if (view.model.type === "Figure") {
-      const {width, height} = view.canvas_view.bbox;
-      out[view.model.name] = [width, height];
-    }
-    todo.push(...(view.child_views ?? []));
-  }
-  return out;
-}"""
-DRAWN = f"() => window.Bokeh && Bokeh.documents.length > 0 && {STATUS}.redraw[0] > 0"
+#: Drawn: the status bar's source counts the pictures drawn.
+DRAWN = ("() => window.Bokeh && Bokeh.documents.length > 0 && "
+         "Bokeh.documents[0].get_model_by_name('status').data.redraw[0] > 0")
 
 
 def free_port() -> int:
@@ -92,16 +67,6 @@ def server() -> Iterator[str]:
             except subprocess.TimeoutExpired:
                 process.kill()
                 process.wait()
-
-
-@pytest.fixture(scope="session")
-def browser() -> Iterator[Browser]:
-    chromium = shutil.which("chromium")
-    assert chromium, "Debian's chromium is needed (scripts/test installs it)"
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
-        yield browser
-        browser.close()
 
 
 @pytest.fixture

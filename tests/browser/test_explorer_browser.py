@@ -8,17 +8,51 @@ value (``assets/explorer-refused.png``).
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 from urllib.parse import parse_qs, urlparse
 
 import numpy as np
 import pytest
-from conftest import DATA, FIGURES, ROOT, STATUS, VIEWPORT
-from explorer import Scene
 from playwright.sync_api import expect
 
 import granpack
 
+ROOT = Path(__file__).resolve().parents[2]
+APP = ROOT / "app"
+# The app's modules import each other by name, as `panel serve app` runs them: app/ goes
+# first on the path, and modules of the same names imported from elsewhere are dropped.
+sys.path.insert(0, str(APP))
+for _name in ("adapters", "explorer", "page", "plain", "views"):
+    if _name in sys.modules and Path(sys.modules[_name].__file__).parent != APP:
+        del sys.modules[_name]
+from explorer import Scene  # noqa: E402
+
 ASSETS = ROOT / "assets"
+# What the browser holds: the data behind the plots and the status bar's text.
+STATUS = "Bokeh.documents[0].get_model_by_name('status').data"
+DATA = """(name) => {
+  // A ColumnDataSource's columns as plain arrays (the browser keeps typed arrays).
+  const plain = (v) => ArrayBuffer.isView(v) ? Array.from(v)
+                     : Array.isArray(v) ? v.map(plain) : v;
+  const data = Bokeh.documents[0].get_model_by_name(name).data;
+  return Object.fromEntries(Object.entries(data).map(([k, v]) => [k, plain(v)]));
+}"""
+# Width and height of each figure's canvas, by the figure's name.
+FIGURES = """() => {
+  const out = {}, todo = [...Bokeh.index.roots];
+  while (todo.length) {
+    const view = todo.pop();
+    if (view.model.type === "Figure") {
+      const {width, height} = view.canvas_view.bbox;
+      out[view.model.name] = [width, height];
+    }
+    todo.push(...(view.child_views ?? []));
+  }
+  return out;
+}"""
+
+
 REDRAWN = f"(before) => {STATUS}.redraw[0] > before"
 
 
@@ -53,7 +87,8 @@ def test_the_page_draws_every_particle_and_contact(open_page):
     sizes = page.evaluate(FIGURES)
     for name in ("force-map", "base-curve", "saturation-3d"):  # plots fill the page
         width, height = sizes[name]
-        assert width > VIEWPORT["width"] / 5 and height > VIEWPORT["height"] / 4, name
+        viewport = page.viewport_size
+        assert width > viewport["width"] / 5 and height > viewport["height"] / 4, name
     # The address bar holds the scene on screen.
     page.wait_for_function("() => window.location.search.includes('phi=15')")
     assert scene_in_address_bar(page) == Scene().to_query()
@@ -117,7 +152,7 @@ def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page):
 def test_a_link_out_of_range_opens_the_nearest_valid_scene_with_a_message(open_page):
     page = open_page("?eps=40&m=0&layers=30")
     text = page.locator(".notice-refused").inner_text()
-    assert "m = 0 lies outside [1, 100000]; took 1" in text
+    assert "m = 0 lies outside [1, 1000]; took 1" in text
     assert "theta + eps must stay below 90 degrees" in text
     page.wait_for_function("() => window.location.search.includes('m=1&')")
     drawn = scene_in_address_bar(page)
