@@ -1,0 +1,317 @@
+"""A room on one server: 20 sessions at once, each moving sliders 100 times.
+
+Serves the explorer on a free port of 127.0.0.1 with the README's room options, opens
+20 sessions at once as 20 browser tabs would (the page, then Bokeh's websocket
+protocol, spoken directly: 20 browsers would compete with the server for the same
+cores, and Bokeh's Python client runs one blocking loop per session), and in each
+moves the sliders 100 times in turn (friction, internal friction, m, layers, load),
+waiting after each move until the server has sent back the redrawn picture. Prints:
+
+* errors: moves with no redraw within 30 s, redraws of another scene, refusals, and
+  errors in the server's log -- all must be 0;
+* redraw latency, median and 95th percentile: from the move leaving the client to the
+  status line of the redrawn picture arriving, ms;
+* the server's resident memory (VmRSS of /proc/<pid>/status) before any session, at
+  its peak (VmHWM) and after the sessions closed and the server cleaned them up.
+
+    python benchmarks/load.py [--sessions 20] [--moves 100]
+
+A benchmark, not a test: it asserts nothing, it prints.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import re
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tornado.httpclient import AsyncHTTPClient
+from tornado.websocket import WebSocketClientConnection, websocket_connect
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The README's room options; only the address is local.
+LIFETIME_MS, CHECK_MS, MAX_MESSAGE_BYTES = 15_000, 5_000, 1_000_000
+TIMEOUT = 30.0  # s: a move with no redraw by then is an error
+#: The sliders moved in turn, and the two values each moves between.
+MOVES = (("phi", 15.0, 16.0), ("eps", 15.0, 14.0), ("m", 10, 11), ("layers", 60, 70),
+         ("magnitude", 100.0, 110.0))
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def serve(port: int, log: Path, extra: list[str]) -> subprocess.Popen:
+    """The room command on ``port`` (with ``extra`` options), answering."""
+    with log.open("w") as out:
+        server = subprocess.Popen(
+            [sys.executable, "-m", "panel", "serve", "app", "--port", str(port),
+             "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}",
+             "--unused-session-lifetime", str(LIFETIME_MS),
+             "--check-unused-sessions", str(CHECK_MS),
+             "--websocket-max-message-size", str(MAX_MESSAGE_BYTES), *extra],
+            cwd=ROOT, stdout=out, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if server.poll() is not None:
+            raise RuntimeError(f"panel serve stopped:\n{log.read_text()[-2000:]}")
+        try:  # a static file, so that no session is opened
+            urllib.request.urlopen(f"http://127.0.0.1:{port}/static/js/bokeh.min.js",
+                                   timeout=2).close()
+            return server
+        except OSError:
+            time.sleep(0.3)
+    server.kill()
+    raise RuntimeError("panel serve did not answer within 60 s")
+
+
+def memory_mb(pid: int, field_name: str = "VmRSS") -> float:
+    """A memory figure of process ``pid`` from /proc, MB."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith(field_name + ":"):
+            return int(line.split()[1]) / 1024
+    raise KeyError(field_name)
+
+
+@dataclass
+class Student:
+    """One session: its latencies (s) and what went wrong."""
+
+    latencies: list[float] = field(default_factory=list)
+    errors: list[str] = field(default_factory=list)
+
+
+class Tab:
+    """A browser tab as the server sees it: Bokeh's websocket protocol, nothing drawn.
+
+    A Bokeh message is three text frames (header, metadata, content), then a text
+    frame and a binary frame for each buffer the header announces.
+    """
+
+    def __init__(self, socket: WebSocketClientConnection) -> None:
+        self.socket = socket
+
+    @classmethod
+    async def open(cls, url: str) -> Tab:
+        """Load the page (which opens the session) and connect to it as BokehJS does."""
+        page = await AsyncHTTPClient().fetch(url, request_timeout=TIMEOUT)
+        token = re.search(r'"token":\s*"([^"]+)"', page.body.decode()).group(1)
+        ws = url.replace("http://", "ws://") + "/ws"
+        tab = cls(await websocket_connect(ws, subprotocols=["bokeh", token],
+                                          max_message_size=1 << 28))
+        header, _ = await tab.receive()  # the server is ready once it says ACK
+        if header["msgtype"] != "ACK":
+            raise ConnectionError(f"expected ACK, got {header['msgtype']}")
+        return tab
+
+    async def receive(self) -> tuple[dict, str]:
+        """The next message: its header and its content as text."""
+        header = json.loads(await self._frame())
+        await self._frame()  # metadata
+        content = await self._frame()
+        for _ in range(2 * header.get("num_buffers", 0)):
+            await self._frame()
+        return header, content
+
+    async def _frame(self) -> str | bytes:
+        frame = await self.socket.read_message()
+        if frame is None:
+            raise ConnectionError("the server closed the websocket")
+        return frame
+
+    async def send(self, msgtype: str, content: dict) -> None:
+        header = {"msgid": uuid.uuid4().hex, "msgtype": msgtype}
+        for part in (header, {}, content):
+            await self.socket.write_message(json.dumps(part))
+
+    async def document(self) -> dict[str, dict]:
+        """Every model of the session's document, by id, as the server serialised it."""
+        await self.send("PULL-DOC-REQ", {})
+        while True:
+            header, content = await self.receive()
+            if header["msgtype"] == "PULL-DOC-REPLY":
+                break
+        models: dict[str, dict] = {}
+
+        def walk(node: object) -> None:
+            if isinstance(node, dict):
+                if node.get("type") == "object" and "id" in node:
+                    models[node["id"]] = node
+                for value in node.values():
+                    walk(value)
+            elif isinstance(node, list):
+                for value in node:
+                    walk(value)
+        walk(json.loads(content))
+        # What BokehJS says once it has rendered the page: Panel holds some changes
+        # (those made under ``pn.io.hold``) until then.
+        await self.send("PATCH-DOC", {"events": [{
+            "kind": "MessageSent", "msg_type": "bokeh_event",
+            "msg_data": {"type": "event", "name": "document_ready",
+                         "values": {"type": "map", "entries": []}}}]})
+        return models
+
+    async def wait_for(self, text: str, timeout: float) -> bool:
+        """Read messages until a patch of the document contains ``text``."""
+        async def until() -> None:
+            while True:
+                header, content = await self.receive()
+                if header["msgtype"] == "PATCH-DOC" and text in content:
+                    return
+        try:
+            await asyncio.wait_for(until(), timeout)
+        except TimeoutError:
+            return False
+        return True
+
+
+def slider_ids(models: dict[str, dict]) -> dict[str, str]:
+    """The id of the slider inside each control moved by the benchmark."""
+    out = {}
+    for name, *_ in MOVES:
+        control = next(m for m in models.values()
+                       if f"control-{name}" in m.get("attributes", {}).get("css_classes", []))
+        stack = [control]
+        while stack:
+            m = models.get(stack.pop()["id"], {})
+            if m.get("name") == "Slider":
+                out[name] = m["id"]
+                break
+            stack.extend(m.get("attributes", {}).get("children", []))
+    return out
+
+
+async def student(url: str, moves: int, start: asyncio.Event, ready: list, out: Student,
+                  tabs: list[Tab]) -> None:
+    """Open a tab, then move its sliders ``moves`` times, each after the last redraw."""
+    try:
+        tab = await Tab.open(url)
+        tabs.append(tab)
+        sliders = slider_ids(await tab.document())
+    except Exception as exc:  # the session could not be opened at all
+        out.errors.append(f"open: {exc!r}")
+        ready.append(None)
+        return
+    ready.append(tab)
+    await start.wait()
+    try:
+        for i in range(moves):
+            name, a, b = MOVES[i % len(MOVES)]
+            value = b if (i // len(MOVES)) % 2 == 0 else a
+            text = f"{value:g}" if isinstance(value, float) else str(value)
+            t0 = time.perf_counter()
+            await tab.send("PATCH-DOC", {"events": [
+                {"kind": "ModelChanged", "model": {"id": sliders[name]}, "attr": "value",
+                 "new": value}]})
+            # The status line's query names the scene of the redrawn picture.
+            if await tab.wait_for(f"{name}={text}&", TIMEOUT):
+                out.latencies.append(time.perf_counter() - t0)
+            else:
+                out.errors.append(f"move {i}: no redraw of {name} = {text} in {TIMEOUT:g} s")
+    except Exception as exc:
+        out.errors.append(f"{type(exc).__name__}: {exc}")
+
+
+async def room(url: str, sessions: int, moves: int) -> tuple[list[Student], float]:
+    """Open ``sessions`` tabs, start their moves together, close them; the wall time."""
+    students = [Student() for _ in range(sessions)]
+    start, ready, tabs = asyncio.Event(), [], []
+    tasks = [asyncio.ensure_future(student(url, moves, start, ready, s, tabs))
+             for s in students]
+    while len(ready) < sessions:
+        await asyncio.sleep(0.05)
+    t0 = time.perf_counter()
+    start.set()
+    await asyncio.gather(*tasks)
+    wall = time.perf_counter() - t0
+    for tab in tabs:
+        tab.socket.close()
+    return students, wall
+
+
+def server_errors(log: str) -> list[str]:
+    return [line for line in log.splitlines()
+            if re.search(r"error handling message|Traceback|Exception in callback", line)]
+
+
+def p95(values: list[float]) -> float:
+    return statistics.quantiles(values, n=20, method="inclusive")[-1]
+
+
+def wait_for_cleanup(log: Path, closed: int) -> int:
+    """Wait until ``closed`` sessions have been cleaned up; explorers still alive."""
+    deadline = time.monotonic() + 3 * (LIFETIME_MS + CHECK_MS) / 1e3
+    while True:
+        counts = re.findall(r"closed; (\d+) explorer\(s\) alive", log.read_text())
+        if (len(counts) >= closed and counts[-1] == "0") or time.monotonic() > deadline:
+            time.sleep(1.0)  # the last clean-up's garbage collection has run by now
+            return int(counts[-1]) if counts else -1
+        time.sleep(0.5)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sessions", type=int, default=20)
+    parser.add_argument("--moves", type=int, default=100, help="slider moves per session")
+    parser.add_argument("--rounds", type=int, default=2,
+                        help="rooms one after the other: memory must not grow between them")
+    parser.add_argument("--threads", type=int, default=0,
+                        help="panel serve --num-threads (0: the room command, none)")
+    args = parser.parse_args()
+    log = Path(tempfile.mkdtemp(prefix="granpack-load-")) / "server.log"
+    port = free_port()
+    url = f"http://127.0.0.1:{port}/app"
+    extra = ["--num-threads", str(args.threads)] if args.threads else []
+    server = serve(port, log, extra)
+    rounds = []
+    try:
+        time.sleep(2.0)
+        idle = memory_mb(server.pid)
+        # One tab opened and closed first: the app's modules are imported on first use.
+        asyncio.run(room(url, 1, 1))
+        alive = wait_for_cleanup(log, 1)
+        warm = memory_mb(server.pid)
+        closed = 1
+        for _ in range(args.rounds):
+            students, wall = asyncio.run(room(url, args.sessions, args.moves))
+            peak = memory_mb(server.pid, "VmHWM")
+            closed += args.sessions
+            alive = wait_for_cleanup(log, closed)
+            rounds.append((students, wall, peak, memory_mb(server.pid), alive))
+        text = log.read_text()
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+    print(f"{args.rounds} x {args.sessions} sessions at once, {args.moves} slider moves "
+          f"each, one server{f' with --num-threads {args.threads}' if args.threads else ''}")
+    print(f"server memory (RSS): idle {idle:.0f} MB, after one session {warm:.0f} MB")
+    all_errors = server_errors(text)
+    for i, (students, wall, peak, after, alive) in enumerate(rounds, 1):
+        latencies = [1e3 * x for s in students for x in s.latencies]
+        errors = [e for s in students for e in s.errors]
+        all_errors += errors
+        print(f"round {i}: {wall:.1f} s, errors {len(errors)}, redraw latency median "
+              f"{statistics.median(latencies):.0f} ms, 95th percentile {p95(latencies):.0f} ms "
+              f"({len(latencies)} redraws); memory peak {peak:.0f} MB, after the sessions "
+              f"closed {after:.0f} MB ({alive} explorers alive)")
+    print(f"errors: {len(all_errors)}")
+    for e in all_errors[:10]:
+        print(f"  {e}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,190 @@
+"""The ensemble view: computed only while shown, in chunks, superseded by a newer scene."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import background
+import numpy as np
+import pytest
+from background import EnsembleCurve, EnsembleRunner, chunk_size
+from explorer import MAX_ENSEMBLE_LAYERS, Explorer, top_load
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from served import FIND, SEND, STATUS, open_explorer, wait_for_scene
+
+from granpack import Column2D, solve_ensemble
+
+
+class Manual:
+    """An executor and a document thread that run only when told: jobs and callbacks
+    queue up, as they do on a busy server."""
+
+    def __init__(self) -> None:
+        self.jobs: list[Callable[[], None]] = []
+        self.callbacks: list[Callable[[], None]] = []
+
+    def submit(self, fn, *args):
+        self.jobs.append(lambda: fn(*args))
+
+    def schedule(self, callback: Callable[[], None]) -> None:
+        self.callbacks.append(callback)
+
+    def flush(self) -> None:
+        while self.callbacks:
+            self.callbacks.pop(0)()
+
+
+@pytest.fixture
+def small_chunks(monkeypatch: pytest.MonkeyPatch) -> None:
+    """One packing per chunk and every partial result shown."""
+    monkeypatch.setattr(background, "CHUNK_ROW", 1)
+    monkeypatch.setattr(background, "CHUNK_CONTACTS", 1)
+    monkeypatch.setattr(background, "SHOW_EVERY", 0.0)
+
+
+@settings(max_examples=15, deadline=None)
+@given(m=st.integers(1, 6), layers=st.integers(1, 40), K=st.integers(1, 30),
+       seed=st.integers(0, 10**6), spread=st.sampled_from([0.0, 0.1, 0.3]),
+       load=st.sampled_from(["none", "uniform", "point"]))
+def test_the_chunks_together_are_the_ensemble_solved_at_once(m, layers, K, seed, spread, load):
+    column = Column2D(m, layers, 15.0, 15.0, spread=spread, seed=seed)
+    top = 0.0 if load == "none" else 3.0
+    got: list[EnsembleCurve] = []
+    runner = EnsembleRunner()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(background, "CHUNK_ROW", 1)
+        mp.setattr(background, "CHUNK_CONTACTS", max(1, layers * 2 * m * K // 4))
+        runner.start(column, K, load, top, got.append, pytest.fail)
+    whole = solve_ensemble(column, K, load, top)
+    final = got[-1]
+    assert final.complete and final.done == K
+    low, high = whole.band_pressure
+    np.testing.assert_allclose(final.mean, whole.mean_pressure, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(final.low, low, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(final.high, high, rtol=1e-12, atol=1e-12)
+    assert final.tension == int(np.count_nonzero(whole.tension))
+    assert [c.done for c in got] == sorted({c.done for c in got})
+
+
+def test_a_chunk_holds_enough_packings_to_amortise_a_row():
+    column = Column2D(10, 60, 15.0, 15.0)
+    assert chunk_size(column) * column.contacts_per_row >= background.CHUNK_ROW
+    deep = Column2D(200, 1000, 15.0, 15.0)
+    assert chunk_size(deep) * deep.layers * deep.contacts_per_row >= background.CHUNK_CONTACTS
+
+
+def test_a_newer_request_drops_the_older_between_chunks(small_chunks):
+    manual = Manual()
+    runner = EnsembleRunner(lambda callback: callback(), executor=manual)
+    column = Column2D(4, 20, 15.0, 15.0, spread=0.1, seed=3)
+    old: list[EnsembleCurve] = []
+    new: list[EnsembleCurve] = []
+
+    def moved_on(curve: EnsembleCurve) -> None:
+        old.append(curve)
+        if len(old) == 2:  # a slider moves while the old ensemble is being solved
+            runner.start(column, 7, "none", 0.0, new.append, pytest.fail)
+
+    runner.start(column, 50, "none", 0.0, moved_on, pytest.fail)
+    manual.jobs.pop(0)()  # the old job sees the newer request before its third chunk
+    assert [c.done for c in old] == [1, 2]
+    assert runner.chunks == 2
+    assert len(manual.jobs) == 1  # the newer job did not wait for the old one to finish
+    manual.jobs.pop(0)()
+    assert new[-1].complete and new[-1].total == 7
+    assert runner.chunks == 2 + 7
+
+
+def test_a_stale_result_on_its_way_is_dropped(small_chunks):
+    manual = Manual()
+    runner = EnsembleRunner(manual.schedule, executor=manual)
+    column = Column2D(3, 10, 15.0, 15.0, spread=0.1, seed=5)
+    old: list[EnsembleCurve] = []
+    new: list[EnsembleCurve] = []
+    runner.start(column, 4, "none", 0.0, old.append, pytest.fail)
+    manual.jobs.pop(0)()  # the worker finished; its four results wait for the doc thread
+    assert len(manual.callbacks) == 4
+    runner.start(column, 2, "none", 0.0, new.append, pytest.fail)
+    manual.flush()
+    assert old == []  # arrived after the newer request: dropped
+    manual.jobs.pop(0)()
+    manual.flush()
+    assert new[-1].complete
+
+
+def test_the_ensemble_is_computed_only_while_its_view_is_on():
+    explorer = Explorer()
+    explorer.request("layers", 80)
+    explorer.request("phi", 12.0)
+    assert explorer.runner.chunks == 0
+    assert "ensemble" not in explorer.status
+    assert len(explorer.curve.band.data["x"]) == 0
+
+    assert explorer.request("ensemble", True)
+    assert explorer.runner.chunks > 0
+    assert explorer.progress == 100
+    column = Column2D(10, 80, 12.0, 15.0, spread=0.05, seed=1)
+    whole = solve_ensemble(column, explorer.view.packings)
+    np.testing.assert_allclose(explorer.curve.band.data["mean"], whole.mean_pressure,
+                               rtol=1e-6)
+    assert f"ensemble of {explorer.view.packings} packings" in explorer.status
+
+    assert explorer.request("layers", 90)  # the scene moves: a new ensemble
+    assert len(explorer.curve.band.data["x"]) == 90
+
+    assert explorer.request("ensemble", False)
+    chunks = explorer.runner.chunks
+    explorer.request("layers", 100)
+    assert explorer.runner.chunks == chunks
+    assert len(explorer.curve.band.data["x"]) == 0
+    assert "ensemble" not in explorer.status
+
+
+def test_the_status_names_each_level_and_its_time():
+    explorer = Explorer()
+    explorer.request("ensemble", True)
+    for level in ("network", "mean field", "Janssen", "ensemble of 200 packings"):
+        assert level in explorer.status
+    assert " ms" in explorer.status
+
+
+def test_an_ensemble_past_the_room_caps_is_refused_not_started():
+    explorer = Explorer()
+    explorer.request("layers", MAX_ENSEMBLE_LAYERS + 1)
+    explorer.request("ensemble", True)
+    assert explorer.message.startswith("Ensemble refused:")
+    assert f"{MAX_ENSEMBLE_LAYERS:,} layers" in explorer.message
+    assert explorer.runner.chunks == 0
+
+
+def test_release_lets_go_of_the_arrays():
+    explorer = Explorer()
+    explorer.request("ensemble", True)
+    explorer.release()
+    assert explorer.picture is None and explorer.ensemble is None
+    assert explorer._solved is None and explorer._columns == {}
+
+
+@pytest.mark.browser
+def test_a_large_ensemble_shows_progress_and_a_new_scene_supersedes_it(server, browser):
+    # 500 packings of a 20 x 4000 column: three chunks of about a second each.
+    context, page = open_explorer(browser, server, "?m=20&layers=4000")
+    try:
+        page.evaluate(SEND, [page.evaluate(FIND, ["packings", "Slider"]), "value", 500])
+        page.locator(".control-ensemble input").check()
+        page.wait_for_function(f"() => /ensemble \\d+ of 500 packings \\(\\d+ %\\)/"
+                               f".test({STATUS[6:]})", timeout=120_000)
+        page.locator("progress.ensemble-progress").wait_for(state="visible", timeout=60_000)
+        page.evaluate(SEND, [page.evaluate(FIND, ["m", "Slider"]), "value", 21])
+        wait_for_scene(page, m="21")
+        page.wait_for_function(f"() => ({STATUS[6:]}).includes('ensemble of 500 packings')",
+                               timeout=120_000)
+        page.locator("progress.ensemble-progress").wait_for(state="hidden", timeout=60_000)
+        mean = page.evaluate(
+            "() => Array.from(Bokeh.documents[0].get_model_by_name('ensemble').data.mean)")
+    finally:
+        context.close()
+    column = Column2D(21, 4000, 15.0, 15.0, spread=0.05, seed=1)
+    whole = solve_ensemble(column, 500, "none", top_load(column, "none", 100.0))
+    np.testing.assert_allclose(mean, whole.mean_pressure, rtol=1e-5)

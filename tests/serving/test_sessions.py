@@ -1,0 +1,55 @@
+"""Sessions of one server stay apart, and a closed tab's session lets go of its memory."""
+
+from __future__ import annotations
+
+import pytest
+from served import FIND, SEND, STATUS, open_explorer, scene, wait_for_scene
+
+BAND_SIZE = "() => Bokeh.documents[0].get_model_by_name('ensemble').data.x.length"
+
+
+@pytest.mark.browser
+def test_two_sessions_keep_their_own_scenes(server, browser):
+    a_context, a = open_explorer(browser, server)
+    b_context, b = open_explorer(browser, server, "?m=20&layers=100")
+    try:
+        a_before, b_before = scene(a), scene(b)
+        assert (a_before["m"], b_before["m"]) == ("10", "20")
+        # One student steps the friction slider with the keyboard, the other types
+        # nothing but sends a depth; a third change turns the ensemble on in A only.
+        a.locator(".control-phi .noUi-handle").focus()
+        a.keyboard.press("ArrowRight")
+        wait_for_scene(a, phi="15.5")
+        b.evaluate(SEND, [b.evaluate(FIND, ["layers", "Slider"]), "value", 80])
+        wait_for_scene(b, layers="80")
+        a.locator(".control-ensemble input").check()
+        a.wait_for_function(f"() => ({STATUS[6:]}).includes('ensemble of 200 packings')",
+                            timeout=60_000)
+        assert scene(a) == {**a_before, "phi": "15.5"}
+        assert scene(b) == {**b_before, "layers": "80"}
+        assert a.evaluate(BAND_SIZE) == 60
+        assert b.evaluate(BAND_SIZE) == 0
+        assert "ensemble" not in b.evaluate(STATUS)
+    finally:
+        a_context.close()
+        b_context.close()
+
+
+@pytest.mark.browser
+def test_a_closed_tab_frees_its_explorer(server, browser):
+    """The server reports, after each clean-up, how many explorers are still alive."""
+    server.wait_until_idle()  # the sessions of the other tests are gone
+    a_context, a = open_explorer(browser, server)
+    b_context, b = open_explorer(browser, server)
+    try:
+        a.locator(".control-ensemble input").check()  # arrays of every level held
+        a.wait_for_function(f"() => ({STATUS[6:]}).includes('ensemble of 200 packings')",
+                            timeout=60_000)
+        mark = len(server.log())
+        a_context.close()
+        assert server.wait_for_closed(mark) == 1  # only B's explorer is left
+        scene(b)  # B still answers
+    finally:
+        mark = len(server.log())
+        b_context.close()
+    assert server.wait_for_closed(mark) == 0
