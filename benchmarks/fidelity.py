@@ -37,7 +37,6 @@ import tracemalloc
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import mpmath
 import numpy as np
 
 from granpack import Column2D, MeanField3D, base_curve, solve_network
@@ -50,8 +49,7 @@ from granpack.fidelity import (
     saturation_estimate,
 )
 from granpack.janssen import k_jaky
-from granpack.network import top_distribution
-from granpack.reference import solve_reference
+from granpack.reference import solve_exact, solve_reference
 
 ROOT = Path(__file__).resolve().parents[1]
 ASSETS = ROOT / "assets"
@@ -234,42 +232,6 @@ def meanfield_3d(quick: bool) -> list[tuple[str, float, float]]:
             (f"closed form, Q_n alone, n = {n:.0e}", t_one, float("nan"))]
 
 
-def exact_forces(column: Column2D, load: str, top_load: float) -> np.ndarray:
-    """Contact forces of eq. (5), (7) in 50-digit arithmetic from the column's own double
-    radii and angles (as tests/test_stability.py)."""
-    with mpmath.workdps(50):
-        mpf = mpmath.mpf
-        m, n = column.m, column.layers
-        r = [mpf(float(x)) for x in column.radii]
-        eps, phi = mpmath.radians(mpf(column.eps)), mpmath.radians(mpf(column.phi))
-        theta = [mpmath.acos(mpf(column.r_m) / (r[i] + r[i + 1])) for i in range(n)]
-        weight = [mpf(column.density) * mpmath.pi * r[i] ** 2 * mpf(column.disc_thickness)
-                  * mpf(column.g) for i in range(n)]
-        share = [mpf(float(s)) * mpf(top_load) for s in top_distribution(m, load)]
-        rows = []
-        for i in range(n):
-            dn = theta[i] + eps
-            if i == 0:
-                rows.append([(weight[0] + share[j // 2]) / (2 * mpmath.sin(dn))
-                             for j in range(2 * m)])
-                continue
-            up, prev = theta[i - 1] + eps, rows[-1]
-            div = mpmath.sin(2 * dn)
-            alpha, beta = mpmath.sin(up + dn) / div, mpmath.sin(theta[i - 1] - theta[i]) / div
-            w_in = weight[i] * mpmath.cos(dn) / div
-            row = [None] * (2 * m)
-            first = i % 2
-            for a in range(first, 2 * m - first, 2):
-                row[a] = beta * prev[a] + alpha * prev[a + 1] + w_in
-                row[a + 1] = alpha * prev[a] + beta * prev[a + 1] + w_in
-            if first:
-                for end in (0, 2 * m - 1):
-                    row[end] = ((prev[end] * mpmath.sin(up - phi) + weight[i] * mpmath.cos(phi))
-                                / mpmath.sin(dn + phi))
-            rows.append(row)
-        return np.array([[float(f) for f in row] for row in rows])
-
-
 def digits_near_90() -> list[tuple[float, float, float, float, float, float]]:
     """Forces against 50-digit arithmetic as theta + eps -> 90: (gap in degrees,
     1 / sin(2 (theta_max + eps)), relative error, digits left, the bound's digits,
@@ -282,7 +244,7 @@ def digits_near_90() -> list[tuple[float, float, float, float, float, float]]:
     for gap in (1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8):
         column = replace(probe, phi=5.0, eps=90.0 - theta_max - gap)
         net = solve_network(column, "uniform", 10.0)
-        exact = exact_forces(column, "uniform", 10.0)
+        exact = solve_exact(column, "uniform", 10.0)
         error = float(np.abs(net.forces - exact).max() / np.abs(exact).max())
         gain = 1.0 / math.sin(math.pi - 2.0 * math.radians(theta_max + column.eps))
         bound = 4.0 * column.layers * 2.0**-52 * gain

@@ -95,3 +95,45 @@ def solve_reference(column: Column2D, load: str = "none",
             lo = (float(xs_below[ends_lo[i, c]]), heights[i + 1])
             incoming[ends_lo[i, c]].append((forces[i, c], contact_direction(up, lo, eps)))
     return forces, walls
+
+
+def solve_exact(column: Column2D, load: str = "none", top_load: float = 0.0,
+                digits: int = 50) -> np.ndarray:
+    """Contact forces (layers, 2m), N, of eq. (5) and (7) in ``digits``-digit arithmetic,
+    from the column's own (double) radii and angles: what the network would give
+    without rounding. Needs mpmath (the ``test`` extra); slow, for checking digits."""
+    import mpmath  # only the precision checks need it
+
+    with mpmath.workdps(digits):
+        mpf = mpmath.mpf
+        m, n = column.m, column.layers
+        r = [mpf(float(x)) for x in column.radii]
+        eps, phi = mpmath.radians(mpf(column.eps)), mpmath.radians(mpf(column.phi))
+        theta = [mpmath.acos(mpf(column.r_m) / (r[i] + r[i + 1])) for i in range(n)]
+        weight = [mpf(column.density) * mpmath.pi * r[i] ** 2 * mpf(column.disc_thickness)
+                  * mpf(column.g) for i in range(n)]
+        share = [mpf(float(s)) * mpf(top_load) for s in top_distribution(m, load)]
+        rows = []
+        for i in range(n):
+            dn = theta[i] + eps
+            if i == 0:
+                rows.append([(weight[0] + share[j // 2]) / (2 * mpmath.sin(dn))
+                             for j in range(2 * m)])
+                continue
+            up, prev = theta[i - 1] + eps, rows[-1]
+            div = mpmath.sin(2 * dn)
+            alpha = mpmath.sin(up + dn) / div
+            beta = mpmath.sin(theta[i - 1] - theta[i]) / div
+            w_in = weight[i] * mpmath.cos(dn) / div
+            row = [None] * (2 * m)
+            first = i % 2  # pairs (2j, 2j + 1) under m-layers, (2j - 1, 2j) under m+1
+            for a in range(first, 2 * m - first, 2):
+                row[a] = beta * prev[a] + alpha * prev[a + 1] + w_in
+                row[a + 1] = alpha * prev[a] + beta * prev[a + 1] + w_in
+            if first:
+                div_b = mpmath.sin(dn + phi)
+                for end in (0, 2 * m - 1):
+                    row[end] = (prev[end] * mpmath.sin(up - phi)
+                                + weight[i] * mpmath.cos(phi)) / div_b
+            rows.append(row)
+        return np.array([[float(f) for f in row] for row in rows])

@@ -10,7 +10,6 @@ left against 50-digit arithmetic and holds them to the documented bound.
 import dataclasses
 import math
 
-import mpmath
 import numpy as np
 import pytest
 from hypothesis import assume, example, given, settings
@@ -25,8 +24,7 @@ from granpack.meanfield2d import (
     meanfield_curve,
     meanfield_saturation,
 )
-from granpack.network import top_distribution
-from granpack.reference import solve_reference
+from granpack.reference import solve_exact, solve_reference
 
 RESIDUAL = 1e-9  # the equilibrium bound, relative to the force scale
 UNIT = 2.0**-52  # one rounding of a double (relative spacing at 1)
@@ -41,44 +39,6 @@ def assert_sound(net, residual=RESIDUAL):
     scale = force_scale(net)
     assert np.abs(particle_residuals(net)).max(initial=0.0) <= residual * scale
     assert np.abs(column_residual(net)).max(initial=0.0) <= residual * scale
-
-
-def exact_forces(column, load, top_load):
-    """Contact forces of eq. (5) and (7) in 50-digit arithmetic, from the column's own
-    (double) radii and angles: what the network would give without rounding."""
-    with mpmath.workdps(50):
-        mpf = mpmath.mpf
-        m, n = column.m, column.layers
-        r = [mpf(float(x)) for x in column.radii]
-        eps, phi = mpmath.radians(mpf(column.eps)), mpmath.radians(mpf(column.phi))
-        theta = [mpmath.acos(mpf(column.r_m) / (r[i] + r[i + 1])) for i in range(n)]
-        weight = [mpf(column.density) * mpmath.pi * r[i] ** 2 * mpf(column.disc_thickness)
-                  * mpf(column.g) for i in range(n)]
-        share = [mpf(float(s)) * mpf(top_load) for s in top_distribution(m, load)]
-        rows = []
-        for i in range(n):
-            dn = theta[i] + eps
-            if i == 0:
-                rows.append([(weight[0] + share[j // 2]) / (2 * mpmath.sin(dn))
-                             for j in range(2 * m)])
-                continue
-            up, prev = theta[i - 1] + eps, rows[-1]
-            div = mpmath.sin(2 * dn)
-            alpha = mpmath.sin(up + dn) / div
-            beta = mpmath.sin(theta[i - 1] - theta[i]) / div
-            w_in = weight[i] * mpmath.cos(dn) / div
-            row = [None] * (2 * m)
-            first = i % 2  # pairs (2j, 2j + 1) under m-layers, (2j - 1, 2j) under m+1
-            for a in range(first, 2 * m - first, 2):
-                row[a] = beta * prev[a] + alpha * prev[a + 1] + w_in
-                row[a + 1] = alpha * prev[a] + beta * prev[a + 1] + w_in
-            if first:
-                div_b = mpmath.sin(dn + phi)
-                for end in (0, 2 * m - 1):
-                    row[end] = (prev[end] * mpmath.sin(up - phi)
-                                + weight[i] * mpmath.cos(phi)) / div_b
-            rows.append(row)
-        return np.array([[float(f) for f in row] for row in rows])
 
 
 def near_90(m, layers, spread, seed, gap, phi=5.0):
@@ -145,7 +105,7 @@ def test_digits_left_near_90_degrees_keep_the_documented_bound(m, layers, spread
     Equal radii lose nothing (alpha = 1, beta = 0 in eq. 7: forces pass straight on)."""
     column = near_90(m, layers, spread, seed, gap)
     net = solve_network(column, "uniform", 10.0)
-    exact = exact_forces(column, "uniform", 10.0)
+    exact = solve_exact(column, "uniform", 10.0)
     error = np.abs(net.forces - exact).max() / np.abs(exact).max()
     theta_max = float(np.degrees(column.theta).max())
     divisor = math.sin(math.pi - 2.0 * math.radians(theta_max + column.eps))
@@ -154,7 +114,7 @@ def test_digits_left_near_90_degrees_keep_the_documented_bound(m, layers, spread
 
 def test_equal_radii_keep_every_digit_next_to_the_limit():
     column = Column2D(4, 30, 5.0, 30.0 - 1e-6)
-    exact = exact_forces(column, "point", 10.0)
+    exact = solve_exact(column, "point", 10.0)
     net = solve_network(column, "point", 10.0)
     assert np.abs(net.forces - exact).max() <= 16 * UNIT * np.abs(exact).max()
 
