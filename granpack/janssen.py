@@ -238,7 +238,7 @@ def k_en1991(eps_deg: float) -> float:
     float
         K, dimensionless, in (0, 1.1].
     """
-    return 1.1 * (1.0 - math.sin(_check_angle(eps_deg)))
+    return 1.1 * k_jaky(eps_deg)
 
 
 @dataclass(frozen=True)
