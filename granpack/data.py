@@ -1,6 +1,7 @@
 """The experiments of the paper's validation and the fits of eq. (21)-(22) (section 3.3).
 
-Two data sets ship in the repository's ``assets/`` folder, each CSV file headed by ``#``
+Two data sets ship inside the package, in ``granpack/datasets/`` (read with
+``importlib.resources``, so a wheel install finds them), each CSV file headed by ``#``
 lines that give its source and how it was transcribed:
 
 - ``li2010.csv``: Li et al. 2010, the paper's Table 1 -- saturation loads for 3 mm and
@@ -9,7 +10,7 @@ lines that give its source and how it was transcribed:
   seventh diameter is not printed in the paper and is reconstructed from eq. (22).
 
 Only masses and diameters are shipped; pressures are derived with the paper's rule
-``P = Q g / (pi D^2 / 4)``, g = 9.8 m/s^2 (MODEL-NOTES section 4). The paper fits pressure
+``P = Q g / (pi D^2 / 4)``, g = 9.8 m/s^2 (docs/model.md section 4). The paper fits pressure
 in Pa against diameter in mm, so ``fit_line`` takes those units; its "correlation
 coefficients" are r^2.
 """
@@ -19,7 +20,7 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass
-from pathlib import Path
+from importlib import resources
 
 import numpy as np
 import numpy.typing as npt
@@ -27,9 +28,8 @@ import numpy.typing as npt
 from .constants import PAPER_GRAVITY
 from .validation import check_array, check_real
 
-#: The repository's data folder (beside the package, not inside it).
-ASSETS_DIR = Path(__file__).resolve().parents[1] / "assets"
-#: The gravity the paper uses to turn masses into pressures (Table 1).
+#: The package's data folder, as an importlib.resources traversable.
+DATASETS = resources.files("granpack") / "datasets"
 
 _MAX_G = 100.0  # m/s^2
 _STATUSES = ("measured", "reconstructed")
@@ -41,7 +41,7 @@ def pressure_from_mass(
     """Mean base pressure of a mass resting on a circular base, ``P = Q g / (pi D^2 / 4)``.
 
     The rule by which the paper's Table 1 and eq. (21)-(22) turn the measured saturation
-    loads into saturation pressures (MODEL-NOTES section 4).
+    loads into saturation pressures (docs/model.md section 4).
 
     Parameters
     ----------
@@ -131,7 +131,7 @@ class SaturationData:
 
     @property
     def pressure_pa(self) -> np.ndarray:
-        """Saturation pressure ``Q g / (pi D^2 / 4)``, Pa (MODEL-NOTES section 4)."""
+        """Saturation pressure ``Q g / (pi D^2 / 4)``, Pa (docs/model.md section 4)."""
         return np.asarray(pressure_from_mass(self.mass_kg, self.diameter_m, self.g))
 
     def __len__(self) -> int:
@@ -162,12 +162,10 @@ class SaturationData:
 
 
 def _read_csv(name: str, columns: tuple[str, ...]) -> dict[str, list[str]]:
-    path = ASSETS_DIR / name
+    path = DATASETS / name
     if not path.is_file():
-        raise FileNotFoundError(
-            f"data file {path} is missing: granpack reads its experiments from the "
-            "repository's assets/ folder; run from a full checkout"
-        )
+        raise FileNotFoundError(f"data file granpack/datasets/{name} is missing from the "
+                                "installed package; reinstall granpack")
     with path.open(newline="", encoding="utf-8") as fh:
         # '#' lines are the file's provenance, not data.
         lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
@@ -210,7 +208,7 @@ def li2010() -> SaturationData:
     Raises
     ------
     FileNotFoundError
-        ``assets/li2010.csv`` is missing.
+        ``granpack/datasets/li2010.csv`` is missing.
     """
     columns = ("diameter_mm", "particle_size_mm", "mass_g", "status")
     table = _read_csv("li2010.csv", columns)
@@ -238,7 +236,7 @@ def liu2009() -> SaturationData:
     Raises
     ------
     FileNotFoundError
-        ``assets/liu2009.csv`` is missing.
+        ``granpack/datasets/liu2009.csv`` is missing.
     """
     table = _read_csv("liu2009.csv", ("diameter_mm", "mass_g", "status"))
     return SaturationData(

@@ -1,6 +1,6 @@
 """Fidelity levels: one base-pressure curve from four models, from the fastest to the truest.
 
-1. ``"janssen"``: Janssen's continuum slab (MODEL-NOTES section 3) standing in for the
+1. ``"janssen"``: Janssen's continuum slab (docs/model.md section 3) standing in for the
    2-D column: the same width, bulk density and wall friction, K from Jaky or fitted.
    Microseconds; knows nothing of particles.
 2. ``"meanfield"``: the paper's eq. (12) on the 2-D column (``granpack.meanfield2d``):

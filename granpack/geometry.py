@@ -1,6 +1,6 @@
 """The 2-D column: layers, radii, stacking angles and particle positions (paper section 3.1).
 
-Conventions (MODEL-NOTES section 1):
+Conventions (docs/model.md section 1):
 
 - Layers are numbered 0..n-1 from the top here (the paper's 1..n). Even layers hold
   ``m`` particles and touch no wall; odd layers hold ``m + 1`` and their two end
@@ -103,7 +103,7 @@ class Column2D:
         set_(self, "g", check_real("g", self.g, 0.0, 100.0, unit="m/s^2"))
         self.check()
 
-    # -- the limits of the model (MODEL-NOTES section 1, "Where the model stops") --------
+    # -- the limits of the model (docs/model.md section 1, "Where the model stops") --------
 
     def check(self) -> None:
         """Refuse a packing at or past the limits of the model.

@@ -1,4 +1,4 @@
-"""Janssen (1895): the continuum reference for the silo effect (MODEL-NOTES section 3).
+"""Janssen (1895): the continuum reference for the silo effect (docs/model.md section 3).
 
 A column of bulk density ``rho`` whose wall carries a friction ``mu_w`` times the lateral
 pressure ``K sigma_v`` obeys ``d sigma_v / dz = rho g - mu_w K sigma_v / L`` with ``L`` the
@@ -101,7 +101,7 @@ def janssen_pressure(
     *,
     g: float = STANDARD_GRAVITY,
 ) -> float | np.ndarray:
-    """Vertical pressure at depth ``z`` in a Janssen silo (MODEL-NOTES section 3).
+    """Vertical pressure at depth ``z`` in a Janssen silo (docs/model.md section 3).
 
     ``sigma_v = (rho g L / (mu_w K)) (1 - exp(-x)) + P0 exp(-x)`` with
     ``x = mu_w K z / L``, ``L = D / 4`` (cylinder) or ``W / 2`` (slab). It is evaluated as
@@ -162,7 +162,7 @@ def janssen_saturation(
     """Janssen's saturation pressure, the limit of ``janssen_pressure`` as z -> inf.
 
     ``rho g D / (4 mu_w K)`` for a cylinder, ``rho g W / (2 mu_w K)`` for a slab
-    (MODEL-NOTES section 3): linear in D with no intercept, unlike the discrete model's
+    (docs/model.md section 3): linear in D with no intercept, unlike the discrete model's
     eq. (19) ``P_n = A R + B r_a``.
 
     Parameters
@@ -208,7 +208,7 @@ def _check_angle(eps_deg: object) -> float:
 
 
 def k_jaky(eps_deg: float) -> float:
-    """Jaky's at-rest lateral pressure ratio ``K = 1 - sin(eps)`` (MODEL-NOTES section 3).
+    """Jaky's at-rest lateral pressure ratio ``K = 1 - sin(eps)`` (docs/model.md section 3).
 
     Parameters
     ----------
@@ -224,7 +224,7 @@ def k_jaky(eps_deg: float) -> float:
 
 
 def k_en1991(eps_deg: float) -> float:
-    """EN 1991-4 lateral pressure ratio ``K = 1.1 (1 - sin(eps))`` (MODEL-NOTES section 3).
+    """EN 1991-4 lateral pressure ratio ``K = 1.1 (1 - sin(eps))`` (docs/model.md section 3).
 
     The code's factor 1.1 on Jaky's value allows for the scatter of the at-rest state.
 
@@ -282,7 +282,7 @@ def fit_janssen_k(
     Minimises ``sum((janssen_pressure(z, D, rho, mu_w, K, P0, geometry) - sigma)**2)``
     over K in ``[k_min, k_max]``: a geometric scan of the bracket finds the basin of the
     minimum, a golden-section search narrows it to a relative width of 1e-13. The
-    residual tells how closely the continuum (MODEL-NOTES section 3) can mimic a curve of
+    residual tells how closely the continuum (docs/model.md section 3) can mimic a curve of
     the discrete model (eq. 12-15) at best.
 
     Parameters

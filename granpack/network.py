@@ -8,7 +8,7 @@ and a wall force at phi above it (eq. 4, 6, 8). Written out this is eq. (5) for 
 particles and eq. (7) for internal ones; ``granpack.reference`` does it particle by
 particle and is the test oracle for the vectorised sweep here.
 
-Numbering (MODEL-NOTES section 1). Row ``i`` holds the 2m contacts under layer ``i``,
+Numbering (docs/model.md section 1). Row ``i`` holds the 2m contacts under layer ``i``,
 left to right. Under an m-layer (even ``i``) contacts ``2j`` and ``2j + 1`` are particle
 ``j``'s lower-left and lower-right supports. Under an (m+1)-layer (odd ``i``) particle
 ``j`` rests on contacts ``2j - 1`` and ``2j``; the border particles ``0`` and ``m`` rest

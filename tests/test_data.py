@@ -1,4 +1,4 @@
-"""The paper's validation data and fits (section 3.3, Table 1, eq. 21-22; MODEL-NOTES 4)."""
+"""The paper's validation data and fits (section 3.3, Table 1, eq. 21-22; docs/model.md section 4)."""
 
 from __future__ import annotations
 
@@ -80,7 +80,7 @@ def test_loaded_data_is_frozen() -> None:
         li.select(3).diameter_mm[0] = 1.0
 
 
-# --- the validation of section 3.3 (MODEL-NOTES section 4) -----------------------------------
+# --- the validation of section 3.3 (docs/model.md section 4) -----------------------------------
 
 
 def test_3mm_fit() -> None:
@@ -299,16 +299,16 @@ def test_validators_refuse_other_data() -> None:
         validate_liu2009(3)  # type: ignore[arg-type]
 
 
-def test_missing_assets_folder_is_a_clear_error(monkeypatch, tmp_path) -> None:
-    monkeypatch.setattr(data, "ASSETS_DIR", tmp_path / "nowhere")
-    with pytest.raises(FileNotFoundError, match=r"li2010\.csv is missing.*assets/"):
+def test_missing_data_file_is_a_clear_error(monkeypatch, tmp_path) -> None:
+    monkeypatch.setattr(data, "DATASETS", tmp_path / "nowhere")
+    with pytest.raises(FileNotFoundError, match=r"datasets/li2010\.csv is missing.*reinstall"):
         li2010()
     with pytest.raises(FileNotFoundError, match=r"liu2009\.csv is missing"):
         liu2009()
 
 
 def test_malformed_file_is_a_clear_error(monkeypatch, tmp_path) -> None:
-    monkeypatch.setattr(data, "ASSETS_DIR", tmp_path)
+    monkeypatch.setattr(data, "DATASETS", tmp_path)
     (tmp_path / "liu2009.csv").write_text("# x\ndiameter_mm,mass_g,status\n25.4,18.1,guessed\n")
     with pytest.raises(ValueError, match="status must be one of"):
         liu2009()
@@ -325,7 +325,7 @@ def test_csv_headers_give_the_source() -> None:
         ("li2010.csv", ["Li et al. 2010", "Table 1", "g = 9.8", "290.90", "290.09"]),
         ("liu2009.csv", ["Liu et al. 2009", "eq. (22)", "reconstructed", "3.14"]),
     ]:
-        text = (data.ASSETS_DIR / name).read_text(encoding="utf-8")
+        text = (data.DATASETS / name).read_text(encoding="utf-8")
         header = "\n".join(ln for ln in text.splitlines() if ln.startswith("#"))
         for word in words:
             assert word in header, (name, word)

@@ -1,4 +1,4 @@
-"""Janssen's continuum reference (MODEL-NOTES section 3)."""
+"""Janssen's continuum reference (docs/model.md section 3)."""
 
 from __future__ import annotations
 

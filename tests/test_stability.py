@@ -158,7 +158,7 @@ def test_phi_within_the_limit_tolerance_of_theta_plus_eps_is_refused(gap):
 @pytest.mark.parametrize("spread", [0.0, 0.3])
 def test_zero_friction_angles_are_sound(phi, eps, spread):
     """Sound result; with phi = 0 the base carries the top load and every weight, exactly
-    as much as rounding allows (MODEL-NOTES section 1)."""
+    as much as rounding allows (docs/model.md section 1)."""
     column = Column2D(6, 150, phi, eps, spread=spread, seed=4)
     net = solve_network(column, "point", 20.0)
     assert_sound(net)
