@@ -11,17 +11,22 @@ from . import data
 from .ensemble import Ensemble, solve_ensemble
 from .geometry import Column2D
 from .janssen import fit_janssen_k, janssen_pressure, janssen_saturation, k_en1991, k_jaky
+from .loads import LOADS, top_load
 from .meanfield import (
     MeanField3D,
     attenuation,
     border_rate,
+    narrowest_radius,
     saturation_coefficients,
     saturation_pressure,
 )
 from .network import BaseCurve, Network2D, base_curve, solve_network
+from .saturation import saturation_lines
+from .slab import janssen_column
 from .validation import ModelLimitError
 
 __all__ = [
+    "LOADS",
     "BaseCurve",
     "Column2D",
     "Ensemble",
@@ -33,12 +38,16 @@ __all__ = [
     "border_rate",
     "data",
     "fit_janssen_k",
+    "janssen_column",
     "janssen_pressure",
     "janssen_saturation",
     "k_en1991",
     "k_jaky",
+    "narrowest_radius",
     "saturation_coefficients",
+    "saturation_lines",
     "saturation_pressure",
     "solve_ensemble",
     "solve_network",
+    "top_load",
 ]

@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-from .network import Network2D, top_distribution
+from .loads import top_distribution
+from .network import Network2D
 
 
 def contact_directions(net: Network2D) -> tuple[np.ndarray, np.ndarray]:
@@ -55,7 +56,7 @@ def particle_residuals(net: Network2D) -> np.ndarray:
     res[right, 0] -= net.wall_forces[odd, 1] * cphi
     res[right, 1] += net.wall_forces[odd, 1] * sphi
     res[:, 1] -= np.repeat(col.particle_weights, col.counts)
-    res[: m, 1] -= top_distribution(m, net.load) * net.top_load
+    res[: m, 1] -= top_distribution(m, net.load_type) * net.top_load
     return res
 
 

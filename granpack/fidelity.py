@@ -1,15 +1,16 @@
 """Fidelity levels: one base-pressure curve from four models, from the fastest to the truest.
 
 1. ``"janssen"``: Janssen's continuum slab (docs/model.md section 3) standing in for the
-   2-D column: the same width, bulk density and wall friction, K from Jaky or fitted.
-   Microseconds; knows nothing of particles.
+   2-D column (``granpack.slab``): the same width, bulk density and wall friction, K
+   from Jaky or fitted. Microseconds; knows nothing of particles.
 2. ``"meanfield"``: the paper's eq. (12) on the 2-D column (``granpack.meanfield2d``):
    the layer recursion, or its closed form. The load is spread evenly over each layer.
    (In a cylinder, the same level is ``MeanField3D``: eq. 12 with the border rate of
    eq. 18.)
 3. ``"network"``: the force network of one packing (eq. 5, 7; ``granpack.network``).
 4. ``"ensemble"``: the network for K seeded packings, mean and 5-95 % band
-   (``granpack.ensemble``). The truth where radii spread, since one packing is one draw.
+   (``granpack.solve_ensemble``). The model's answer where radii spread, since one
+   packing is one draw.
 
 Every level gives the base pressure (Pa) under each layer, index i being the base of a
 column i + 1 layers deep (level 4 as the ``mean_pressure`` and ``band_pressure`` of its
@@ -21,17 +22,16 @@ it evenly, wherever it sits.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from .ensemble import Ensemble, solve_ensemble
 from .geometry import Column2D
-from .janssen import JanssenKFit, fit_janssen_k, janssen_pressure, k_jaky
+from .janssen import JanssenKFit, fit_janssen_k
 from .meanfield2d import meanfield_closed_form, meanfield_curve
 from .network import base_curve
-from .validation import check_real
+from .slab import janssen_column, slab
+from .validation import ModelLimitError, check_real
 
 
 @dataclass(frozen=True)
@@ -56,56 +56,10 @@ LEVELS = (
 )
 
 
-@dataclass(frozen=True)
-class Slab:
-    """The Janssen slab equivalent to a 2-D column.
-
-    Attributes
-    ----------
-    depth : (layers,)
-        Depth of each row of contacts below the centres of the top layer, m: the sum of
-        the rises ``(r_i + r_{i+1}) sin(theta_i)`` of the rows down to it.
-    width : float
-        Distance between the walls, 2 (m + 1) r_m, m.
-    rho : float
-        Bulk density, kg/m^3: the column's mass over its volume ``width x thickness x
-        depth[-1]``, so that without wall friction Janssen's rho g z is the column's
-        weight per area, layer for layer on average.
-    mu_w : float
-        Wall friction coefficient tan(phi).
-    area : float
-        Base area, width x disc thickness, m^2: base pressure = vertical load / area.
-    """
-
-    depth: np.ndarray
-    width: float
-    rho: float
-    mu_w: float
-    area: float
-
-
-def slab(column: Column2D) -> Slab:
-    """The Janssen slab of ``column`` (see :class:`Slab`)."""
-    r = column.radii
-    depth = np.cumsum((r[:-1] + r[1:]) * np.sin(column.theta))
-    area = column.width * column.disc_thickness
-    discs = math.pi * column.radii[:-1] ** 2 * column.disc_thickness * column.counts
-    rho = column.density * float(discs.sum()) / (area * float(depth[-1]))
-    return Slab(depth, column.width, rho, math.tan(column.phi_rad), area)
-
-
 def janssen_curve(column: Column2D, top_load: float = 0.0, K: float | None = None) -> np.ndarray:
-    """Level 1: Janssen's base pressure under each layer of ``column``, Pa, (layers,).
-
-    ``sigma_v`` of the slab (:func:`slab`, geometry "slab") at each row's depth, with
-    the top load spread as a surcharge ``P0 = top_load / area``. ``K`` is the lateral
-    pressure ratio; None takes Jaky's ``1 - sin(eps)``.
-    """
-    top_load = check_real("top_load", top_load, 0.0, 1e12, unit="N")
-    s = slab(column)
-    k = k_jaky(column.eps) if K is None else K
-    return janssen_pressure(s.depth, s.width, s.rho, s.mu_w, k, top_load / s.area, "slab",
-                            g=column.g)
+    """Level 1: Janssen's base pressure under each layer of ``column``, Pa, (layers,):
+    ``granpack.slab.janssen_column``, the one continuum curve of a column."""
+    return janssen_column(column, top_load, K)
 
 
 def janssen_fit(column: Column2D, top_load: float, pressure: np.ndarray) -> JanssenKFit:
@@ -126,33 +80,33 @@ def meanfield_pressure(column: Column2D, top_load: float = 0.0,
     (``meanfield_curve``) or, with ``closed_form``, its closed form
     (``meanfield_closed_form``, exact for equal radii)."""
     curve = meanfield_closed_form if closed_form else meanfield_curve
-    return curve(column, top_load) / (column.width * column.disc_thickness)
+    return curve(column, top_load) / column.base_area
 
 
 def network_pressure(column: Column2D, load: str = "none", top_load: float = 0.0) -> np.ndarray:
     """Level 3: one packing's base pressure by the force network, Pa, (layers,)
     (``base_curve``: O(m) working memory)."""
-    curve = base_curve(column, load, top_load)
-    return curve.vertical_load / (column.width * column.disc_thickness)
+    return base_curve(column, load, top_load).base_pressure
 
 
-def ensemble_pressure(column: Column2D, K: int, load: str = "none", top_load: float = 0.0,
-                      *, seed: int | None = None) -> Ensemble:
-    """Level 4: the ensemble of K packings (``solve_ensemble``); its ``mean_pressure`` and
-    ``band_pressure`` are the mean curve and the 5-95 % band, Pa."""
-    return solve_ensemble(column, K, load, top_load, seed=seed)
-
-
-def saturation_estimate(curve: np.ndarray, tail: float = 0.1) -> float:
+def saturation_estimate(curve: np.ndarray, tail: float = 0.1, *,
+                        valid_layers: int | None = None) -> float:
     """The saturation value of a base curve: its mean over the deepest ``tail`` of layers.
 
     An even number of layers (at least two) is averaged, so that narrow and wide layers
     count alike: the base load steps by one layer weight between them. Only meaningful
-    where the curve has saturated over that tail.
+    where the curve has saturated over that tail. ``valid_layers`` (``Network2D.
+    valid_layers``) says how deep the model holds; a tail reaching below it is refused.
     """
     curve = np.asarray(curve, dtype=float)
     tail = check_real("tail", tail, 0.0, 1.0, lo_open=True)
     count = max(2, 2 * int(tail * curve.size / 2))
     if curve.size < count:
         raise ValueError(f"a saturation needs at least 2 layers; got {curve.size}")
+    if valid_layers is not None and valid_layers < curve.size:
+        raise ModelLimitError(
+            f"the model holds down to layer {valid_layers} only (a contact below it is in "
+            f"tension), but the saturation averages the deepest {count} of {curve.size} "
+            "layers: no saturation from where the model no longer holds"
+        )
     return float(curve[-count:].mean())

@@ -154,6 +154,11 @@ class Column2D:
         return 2.0 * (self.m + 1) * self.r_m
 
     @property
+    def base_area(self) -> float:
+        """Area of the base, m^2: width times disc thickness. Base pressure = load / area."""
+        return self.width * self.disc_thickness
+
+    @property
     def contacts_per_row(self) -> int:
         """Contacts between two neighbouring layers: 2 m."""
         return 2 * self.m

@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import KW_ONLY, dataclass
+from typing import Any
 
 import numpy as np
 
 from .constants import GLASS_BULK_DENSITY, STANDARD_GRAVITY
+from .geometry import Column2D
 from .validation import ModelLimitError, check_int, check_real
 
 SQRT3 = math.sqrt(3.0)
@@ -55,14 +57,23 @@ def attenuation(theta: float, eps: float, phi: float) -> tuple[float, float]:
             f"phi must stay below theta + eps = {theta + eps:g} degrees (else p <= 0, eq. 11); "
             f"got phi = {phi:g}"
         )
-    u, v = _wall_ratios(theta, eps, phi)
-    return 1.0 - u, 1.0 - v
+    t, e, f = math.radians(theta), math.radians(eps), math.radians(phi)
+    u, v = wall_losses(t, t, e, f)
+    return 1.0 - float(u), 1.0 - float(v)
 
 
-def _wall_ratios(theta: float, eps: float, phi: float) -> tuple[float, float]:
-    """``(1 - p, 1 - q)`` of eq. (11), without the cancellation of forming p and q first."""
-    t, tp = math.tan(math.radians(theta + eps)), math.tan(math.radians(phi))
-    return tp / t, tp / (t + tp)
+def wall_losses(theta_up: float | np.ndarray, theta_dn: float | np.ndarray, eps: float,
+                phi: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(1 - p, 1 - q)`` of eq. (11), formed without the cancellation of 1 - p.
+
+    ``theta_up`` is the stacking angle of the row above a border particle (it sets p),
+    ``theta_dn`` that of the row below (it sets q); all angles in radians, arrays
+    broadcast. ``1 - p = tan(phi) / tan(theta_up + eps)``,
+    ``1 - q = tan(phi) / (tan(theta_dn + eps) + tan(phi))``. The one place eq. (11) is
+    written: the 3-D model takes one mean angle for both, the 2-D mean field each row's.
+    """
+    tp = math.tan(phi)
+    return tp / np.tan(np.add(theta_up, eps)), tp / (np.tan(np.add(theta_dn, eps)) + tp)
 
 
 def border_rate(R: float, r_a: float, r_m: float, approx: bool = False) -> float:
@@ -108,6 +119,19 @@ def _delta(R: float, r_a: float, r_m: float, approx: bool) -> float:
             f"got delta = {delta:.6g}"
         )
     return delta
+
+
+def narrowest_radius(r_a: float, r_m: float, approx: bool = False) -> float:
+    """The smallest container radius eq. (18) accepts, m: delta = sqrt(3).
+
+    ``R = r_a + sqrt(3) r_m`` with the exact delta = (R - r_a) / r_m, ``sqrt(3) r_m``
+    with the paper's delta = R / r_m (``approx``); r_a, r_m in m, each in (0, 1e3].
+    Narrower containers would have a border rate above 1.
+    """
+    r_a = check_real("r_a", r_a, 0.0, 1e3, lo_open=True, unit="m")
+    r_m = check_real("r_m", r_m, 0.0, 1e3, lo_open=True, unit="m")
+    # One ulp wider, so that border_rate accepts the radius returned after rounding.
+    return float(np.nextafter((0.0 if approx else r_a) + SQRT3 * r_m, np.inf))
 
 
 def _border_rate(delta: float) -> float:
@@ -178,9 +202,24 @@ class MeanField3D:
         p, q = attenuation(self.theta, self.eps, self.phi)
         r_m = self.k_r * check_real("r_a", self.r_a, 0.0, 1e3, lo_open=True, unit="m")
         eta = border_rate(self.R, self.r_a, r_m, self.approx)
-        u, v = _wall_ratios(theta, self.eps, self.phi)
+        u, v = (float(x) for x in wall_losses(math.radians(theta), math.radians(theta),
+                                              math.radians(self.eps), math.radians(self.phi)))
         # 1 - p q = u + v - u v: keeps its digits for tiny wall friction.
         set_(self, "_derived", (p, q, r_m, eta, u + v - u * v))
+
+    @classmethod
+    def from_column(cls, column: Column2D, R: float, r_a: float, **kwargs: Any) -> MeanField3D:
+        """The 3-D model with the friction and stacking of a 2-D ``column``.
+
+        phi and eps are the column's (degrees), theta its mean stacking angle and
+        ``k_r = r_m / (mean particle radius)``; R and r_a (m) and any other keyword
+        (rho, g, approx, k_n) as for the class.
+        """
+        if not isinstance(column, Column2D):
+            raise TypeError(f"column must be a Column2D; got {type(column).__name__}")
+        kwargs.setdefault("theta", math.degrees(float(np.mean(column.theta))))
+        kwargs.setdefault("k_r", column.r_m / float(np.mean(column.radii)))
+        return cls(R, r_a, column.phi, column.eps, **kwargs)
 
     @property
     def p(self) -> float:

@@ -23,20 +23,19 @@ from dataclasses import replace
 import numpy as np
 
 from .geometry import Column2D
-from .meanfield import geometric_sum
+from .meanfield import geometric_sum, wall_losses
 from .validation import ModelLimitError, check_real
 
 
 def meanfield_coefficients(column: Column2D) -> tuple[np.ndarray, np.ndarray]:
     """Per-layer ``(a_i, c_i)`` of Q_{i+1} = a_i Q_i + c_i for ``column`` (c_i in N)."""
-    theta, eps, phi = column.theta, column.eps_rad, column.phi_rad
+    theta = column.theta
     theta_up = np.concatenate([theta[:1], theta[:-1]])
-    tan_phi = math.tan(phi)
-    p = 1.0 - tan_phi / np.tan(theta_up + eps)  # eq. (11)
-    q = 1.0 - tan_phi / (np.tan(theta + eps) + tan_phi)
+    u, v = wall_losses(theta_up, theta, column.eps_rad, column.phi_rad)  # 1 - p, 1 - q
     wide = (np.arange(column.layers) % 2).astype(bool)
-    a = np.where(wide, 1.0 - (1.0 - p * q) / column.m, 1.0)
-    c = column.weights - np.where(wide, 2.0 * (1.0 - q) * column.particle_weights, 0.0)
+    # 1 - p q = u + v - u v keeps its digits for small wall friction.
+    a = np.where(wide, 1.0 - (u + v - u * v) / column.m, 1.0)
+    c = column.weights - np.where(wide, 2.0 * v * column.particle_weights, 0.0)
     return a, c
 
 
@@ -89,29 +88,35 @@ def meanfield_closed_form(column: Column2D, top_load: float = 0.0) -> np.ndarray
     radii, the mean-field idea once more where radii spread.
     """
     q0 = check_real("top_load", top_load, 0.0, 1e12, unit="N")
-    a, c = meanfield_coefficients(column)
-    i = np.arange(column.layers)
-    c_n = float(c[0::2].mean())
+    c_n, loss, c_w = _pair_means(column)
     if column.layers < 2:
         return np.array([q0 + c_n])
-    loss = float(np.mean(1.0 - a[1::2]))
-    c_w = float(c[1::2].mean())
+    i = np.arange(column.layers)
     pairs = (i + 1) // 2  # narrow + wide pairs completed down to layer i
     decay = np.exp(pairs * math.log1p(-loss))
     sums = geometric_sum(loss, pairs)
     return decay * q0 + ((1.0 - loss) * c_n + c_w) * sums + np.where(i % 2 == 0, c_n, 0.0)
 
 
-def meanfield_saturation(column: Column2D) -> float:
-    """Saturation load of the 2-D mean-field column with equal radii, N.
-
-    The fixed point, taken under a wide layer, of the two-layer step of
-    :func:`meanfield_curve`, using the column's nominal geometry (first two layers).
-    """
+def _pair_means(column: Column2D) -> tuple[float, float, float]:
+    """Mean ``c`` of the narrow layers, mean loss ``1 - a`` and mean ``c`` of the wide
+    ones (N, 1, N): the coefficients of the closed form and its limit."""
     a, c = meanfield_coefficients(column if column.layers >= 2 else replace(column, layers=2))
-    if a[1] >= 1.0:
+    return float(c[0::2].mean()), float(np.mean(1.0 - a[1::2])), float(c[1::2].mean())
+
+
+def meanfield_saturation(column: Column2D) -> float:
+    """Saturation load of the 2-D mean-field column, N: the limit of the closed form.
+
+    The fixed point, taken under a wide layer, of the two-layer step
+    Q -> (1 - L) (Q + c_n) + c_w with the column's mean coefficients
+    (:func:`meanfield_closed_form`): exact for equal radii, and where radii spread the
+    level about which the recursion of :func:`meanfield_curve` settles (its coefficients
+    of one layer do not depend on the load above it, so its mean obeys the mean map).
+    """
+    c_n, loss, c_w = _pair_means(column)
+    if loss <= 0.0:
         raise ModelLimitError(
             "without wall friction (phi = 0) the load grows without bound: no saturation"
         )
-    # Narrow layer (a = 1, c0) then wide layer (a1, c1): Q -> a1 (Q + c0) + c1.
-    return float((a[1] * c[0] + c[1]) / (1.0 - a[1]))
+    return ((1.0 - loss) * c_n + c_w) / loss

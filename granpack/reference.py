@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from .geometry import Column2D
-from .network import top_distribution
+from .loads import top_distribution
 
 
 def resolve(

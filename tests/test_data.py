@@ -1,4 +1,7 @@
-"""The paper's validation data and fits (section 3.3, Table 1, eq. 21-22; docs/model.md section 4)."""
+"""The paper's validation data and fits (section 3.3, Table 1, eq. 21-22).
+
+Conventions: docs/model.md section 4.
+"""
 
 from __future__ import annotations
 

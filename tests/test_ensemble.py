@@ -8,9 +8,9 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from granpack import Column2D, ModelLimitError, solve_network
-from granpack import ensemble as ensemble_module
-from granpack.ensemble import Ensemble, ensemble_radii, packing_seeds, solve_ensemble
+from granpack.ensemble import Ensemble, ensemble_radii, merge, packing_seeds, solve_ensemble
 from granpack.equilibrium import force_scale
+from granpack.reference import solve_reference
 
 
 @st.composite
@@ -78,8 +78,11 @@ def test_packing_k_is_the_column_with_seed_plus_k():
 
 
 def test_mean_and_band_are_the_statistics_of_the_packings():
-    column = Column2D(5, 120, 15.0, 15.0, spread=0.2, seed=3)
-    ens = solve_ensemble(column, 64, "point", 20.0)
+    column = Column2D(5, 120, 15.0, 15.0, spread=0.1, seed=3)
+    ens = solve_ensemble(column, 64, "uniform", 20.0)
+    assert not ens.tension.any()  # every packing holds: the statistics take them all
+    np.testing.assert_array_equal(ens.valid_layers, column.layers)
+    np.testing.assert_array_equal(ens.valid_count, 64)
     v = ens.vertical_load
     np.testing.assert_allclose(ens.mean, v.mean(axis=0), rtol=1e-14)
     low, high = np.quantile(v, [0.05, 0.95], axis=0)
@@ -94,6 +97,29 @@ def test_mean_and_band_are_the_statistics_of_the_packings():
     np.testing.assert_allclose(ens.band_pressure[1], ens.high / area, rtol=1e-15)
     assert ens.K == 64
     np.testing.assert_array_equal(ens.tension, ens.tension_rows.any(axis=1))
+
+
+def test_statistics_take_only_the_packings_still_valid_at_each_depth():
+    """A point load at spread 0.2 puts packings into tension under it: below its first
+    tensile contact a packing is outside the model and leaves the mean and the band."""
+    column = Column2D(5, 120, 15.0, 15.0, spread=0.2, seed=3)
+    ens = solve_ensemble(column, 64, "point", 20.0)
+    assert ens.tension.any()
+    for k in range(ens.K):
+        rows = ens.tension_rows[k]
+        assert ens.valid_layers[k] == (np.argmax(rows) if rows.any() else column.layers)
+        assert not rows[: ens.valid_layers[k]].any()
+    depth = np.arange(column.layers)
+    valid = depth[None, :] < ens.valid_layers[:, None]
+    np.testing.assert_array_equal(ens.valid_count, valid.sum(axis=0))
+    for i in (0, 3, 8, 60, 119):
+        held = ens.vertical_load[valid[:, i], i]
+        if held.size:
+            assert ens.mean[i] == pytest.approx(held.mean(), rel=1e-14)
+            assert ens.low[i] == np.quantile(held, 0.05)
+        else:  # no packing holds this deep: no number is given
+            assert np.isnan(ens.mean[i]) and np.isnan(ens.high[i])
+            assert np.isnan(ens.quantile(0.5)[i])
 
 
 def test_equal_radii_make_every_packing_the_same():
@@ -116,17 +142,44 @@ def test_independent_ensembles_agree_within_their_sampling_error():
     assert np.all(np.abs(a.mean - b.mean) <= 5.0 * spread + 1e-12)
 
 
-@pytest.mark.parametrize("block", [1, 3, 7, 50])
-def test_blocks_of_rows_do_not_change_the_result(monkeypatch, block):
-    """The coefficients are formed block by block; an odd number of rows per block moves
-    the narrow / wide alternation inside a block, which must not matter."""
+@pytest.mark.parametrize("chunks", [[4], [1, 3], [1, 1, 1, 1], [3, 1]])
+def test_chunks_of_packings_merge_into_the_whole_ensemble(chunks):
+    """Packings solved in chunks (as the explorer solves them off its event loop) and
+    merged are the ensemble solved at once, statistics included."""
     column = Column2D(3, 41, 10.0, 20.0, spread=0.3, seed=5)
     whole = solve_ensemble(column, 4, "point", 7.0)
-    monkeypatch.setattr(ensemble_module, "_BLOCK_ENTRIES", 4 * block)
-    parts = solve_ensemble(column, 4, "point", 7.0)
-    np.testing.assert_allclose(parts.vertical_load, whole.vertical_load, rtol=1e-14)
+    starts = np.cumsum([0, *chunks[:-1]])
+    parts = merge([solve_ensemble(column, k, "point", 7.0, seed=column.seed + int(s))
+                   for s, k in zip(starts, chunks, strict=True)])
+    np.testing.assert_array_equal(parts.seeds, whole.seeds)
+    np.testing.assert_array_equal(parts.vertical_load, whole.vertical_load)
     np.testing.assert_array_equal(parts.tension_rows, whole.tension_rows)
-    np.testing.assert_allclose(parts.residual, whole.residual, atol=1e-15)
+    np.testing.assert_array_equal(parts.residual, whole.residual)
+    np.testing.assert_array_equal(parts.mean, whole.mean)
+    np.testing.assert_array_equal(parts.low, whole.low)
+    np.testing.assert_array_equal(parts.valid_count, whole.valid_count)
+
+
+def test_merge_refuses_ensembles_of_different_scenes():
+    a = solve_ensemble(Column2D(3, 10, 10.0, 20.0, spread=0.1), 2)
+    b = solve_ensemble(Column2D(3, 10, 11.0, 20.0, spread=0.1), 2)
+    with pytest.raises(ValueError, match="share their column"):
+        merge([a, b])
+    with pytest.raises(TypeError, match="non-empty sequence of Ensemble"):
+        merge([])
+
+
+def test_the_one_kernel_gives_every_packing_its_oracle_forces():
+    """The ensemble and the network share one sweep: the kept rows of every packing are
+    the particle-by-particle oracle's forces for that packing."""
+    column = Column2D(4, 30, 12.0, 10.0, spread=0.2, seed=11)
+    rows = [0, 7, 29]
+    ens = solve_ensemble(column, 5, "uniform", 3.0, keep_rows=rows)
+    assert ens.kept_forces.shape == (5, 3, 8)
+    for k in range(5):
+        forces, _ = solve_reference(ens.packing(k), "uniform", 3.0)
+        scale = np.abs(forces).max()
+        assert np.abs(ens.kept_forces[k] - forces[rows]).max() <= 1e-12 * scale
 
 
 def test_a_packing_past_a_limit_refuses_the_ensemble_with_the_models_message():

@@ -8,10 +8,9 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from granpack import Column2D, ModelLimitError, solve_network
-from granpack.ensemble import Ensemble
+from granpack.ensemble import Ensemble, solve_ensemble
 from granpack.fidelity import (
     LEVELS,
-    ensemble_pressure,
     janssen_curve,
     janssen_fit,
     meanfield_pressure,
@@ -26,6 +25,7 @@ from granpack.meanfield2d import (
     meanfield_coefficients,
     meanfield_curve,
 )
+from granpack.slab import janssen_column
 
 
 def test_the_four_levels_are_ranked_fastest_first():
@@ -39,24 +39,34 @@ def test_the_slab_has_the_columns_width_mass_and_depth(spread):
     s = slab(column)
     assert s.width == column.width
     assert s.area == pytest.approx(column.width * column.disc_thickness, rel=1e-15)
+    assert s.area == column.base_area
     assert s.mu_w == pytest.approx(math.tan(math.radians(12.0)), rel=1e-15)
+    # Each row sits at the depth holding the mass above it: the rises follow the layers'
+    # weights, and the whole column is the column's height deep.
     rises = np.diff(np.concatenate([[0.0], s.depth]))
-    r = column.radii
-    np.testing.assert_allclose(rises, (r[:-1] + r[1:]) * np.sin(column.theta), rtol=1e-12)
-    # Janssen's rho g z at the bottom is the weight of the whole column per base area.
-    weight = column.weights.sum()
-    assert s.rho * column.g * s.depth[-1] * s.area == pytest.approx(weight, rel=1e-12)
+    np.testing.assert_allclose(rises / rises.sum(), column.weights / column.weights.sum(),
+                               rtol=1e-12)
+    assert s.depth[-1] == pytest.approx(column.height, rel=1e-14)
+    # Janssen's rho g z at every row is the weight above it per base area.
+    weight = np.cumsum(column.weights)
+    np.testing.assert_allclose(s.rho * column.g * s.depth * s.area, weight, rtol=1e-12)
 
 
-def test_janssen_without_wall_friction_carries_the_columns_weight():
-    """phi = 0: Janssen is hydrostatic, rho g z + P0, and meets the network wherever a
-    whole number of narrow + wide pairs lies above (equal radii, even depth)."""
-    column = Column2D(6, 80, 0.0, 15.0)
+@pytest.mark.parametrize("spread", [0.0, 0.2])
+def test_janssen_without_wall_friction_carries_the_columns_weight_at_every_layer(spread):
+    """phi = 0: Janssen is hydrostatic, rho g z + P0, and by the slab's depth rule it is
+    the network's base pressure at every layer, spread or not."""
+    column = Column2D(6, 80, 0.0, 15.0, spread=spread, seed=1)
     janssen = janssen_curve(column, 12.0)
     network = solve_network(column, "uniform", 12.0).base_pressure
-    np.testing.assert_allclose(janssen[1::2], network[1::2], rtol=1e-12)
-    one_particle = column.particle_weights[0] / slab(column).area
-    assert np.abs(janssen - network).max() <= one_particle
+    np.testing.assert_allclose(janssen, network, rtol=1e-12)
+
+
+def test_the_levels_janssen_curve_is_the_one_of_granpack_slab():
+    column = Column2D(9, 70, 14.0, 16.0, spread=0.05, seed=3)
+    np.testing.assert_array_equal(janssen_curve(column, 4.0), janssen_column(column, 4.0))
+    np.testing.assert_array_equal(janssen_curve(column, 4.0, K=0.3),
+                                  janssen_column(column, 4.0, K=0.3))
 
 
 def test_janssen_takes_jaky_unless_told():
@@ -84,7 +94,7 @@ def test_levels_two_to_four_are_their_models_over_the_base_area():
     net = solve_network(column, "point", 8.0)
     np.testing.assert_allclose(network_pressure(column, "point", 8.0), net.base_pressure,
                                rtol=1e-13)
-    ens = ensemble_pressure(column, 5, "point", 8.0)
+    ens = solve_ensemble(column, 5, "point", 8.0)
     assert isinstance(ens, Ensemble) and ens.K == 5
     np.testing.assert_allclose(ens.base_pressure[0], net.base_pressure, rtol=1e-12)
 
@@ -98,6 +108,13 @@ def test_saturation_is_the_mean_of_the_deepest_even_number_of_layers():
         saturation_estimate(np.ones(1))
     with pytest.raises(ValueError, match="tail must lie in"):
         saturation_estimate(curve, tail=0.0)
+
+
+def test_a_saturation_from_below_where_the_model_stopped_is_refused():
+    curve = np.arange(100.0)
+    assert saturation_estimate(curve, valid_layers=100) == saturation_estimate(curve)
+    with pytest.raises(ModelLimitError, match=r"holds down to layer 95.*deepest 10"):
+        saturation_estimate(curve, valid_layers=95)
 
 
 # -- the mean-field level: the vectorised recursion and the closed form ---------------------

@@ -9,7 +9,6 @@ from hypothesis import strategies as st
 
 import granpack
 from granpack import Column2D, ModelLimitError, base_curve, solve_network
-from granpack import network as network_module
 from granpack.equilibrium import column_residual, force_scale, particle_residuals
 from granpack.reference import solve_reference
 
@@ -47,9 +46,9 @@ def test_fast_network_equals_particle_by_particle_oracle(scene):
     assert relative(net.wall_forces - walls, scale) < 1e-12
 
 
-@pytest.mark.parametrize("m", [3, network_module.DENSE_MAX_M + 3])
-def test_both_sweeps_match_the_oracle(m):
-    """Small m runs the dense transfer-matrix sweep, large m the stencil: both are checked."""
+@pytest.mark.parametrize("m", [1, 3, 43])
+def test_the_one_kernel_matches_the_oracle_narrow_and_wide(m):
+    """One kernel (granpack.sweep) for every m: a lone particle per layer, a few, many."""
     column = Column2D(m, 9, 12.0, 8.0, spread=0.2, seed=7)
     net = solve_network(column, "point", 40.0)
     forces, walls = solve_reference(column, "point", 40.0)
@@ -287,3 +286,23 @@ def test_public_names_are_exported():
     for name in ("Column2D", "solve_network", "Network2D", "border_rate", "saturation_pressure",
                  "janssen_pressure", "MeanField3D", "base_curve"):
         assert hasattr(granpack, name)
+
+
+def test_valid_layers_is_every_layer_of_the_papers_example():
+    """r_m = 7.5 mm, m = 10, phi = eps = 15 degrees (section 3.1): every contact of every
+    load case stays compressive, so the model holds all the way down."""
+    column = Column2D(10, 400, 15.0, 15.0)
+    for load, top in (("none", 0.0), ("uniform", 50.0), ("point", 50.0)):
+        net = solve_network(column, load, top)
+        assert not net.tension.any()
+        assert net.valid_layers == column.layers
+        assert base_curve(column, load, top).valid_layers == column.layers
+
+
+def test_valid_layers_stops_at_the_first_tensile_contact_of_a_wide_spread():
+    column = Column2D(20, 3000, 15.0, 15.0, spread=0.4, seed=1)
+    net = solve_network(column, "none", 0.0)
+    rows = net.tension.any(axis=1)
+    assert rows.any() and net.valid_layers < column.layers
+    assert not rows[: net.valid_layers].any() and rows[net.valid_layers]
+    assert base_curve(column).valid_layers == net.valid_layers

@@ -66,7 +66,7 @@ def test_theta_plus_eps_up_to_1e_6_degrees_from_90_is_sound(m, layers, spread, s
     """Sound result: forces grow like 1 / sin(2 (theta + eps)), up to 1e7 times the loads
     here, yet every particle balances to rounding of its own forces (the sweep passes a
     pair's summed loads on with a gain of order one and only their difference with the
-    large one, ``network._blocks``)."""
+    large one, ``granpack.sweep``)."""
     column = near_90(m, layers, spread, seed, gap)
     top = 0.0 if load == "none" else 10.0
     net = solve_network(column, load, top)

@@ -1,0 +1,92 @@
+"""Saturation pressure against container diameter (the paper's Fig. 7), as lines.
+
+Eq. (19), ``P_n = A R + B r_a``, is a straight line in the diameter D = 2 R for given
+grains (an identity with the exact delta of eq. 18, tested in tests/test_meanfield.py),
+so its two ends draw it: the narrowest container eq. (18) accepts and the widest one
+asked for. Janssen's saturation ``rho g D / (4 mu_w K)`` is a line through the origin.
+Fig. 7 is a line chart of this 3-D formula, not a 3-D picture.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import Column2D
+from .janssen import janssen_saturation, k_jaky
+from .meanfield import MeanField3D, narrowest_radius
+from .validation import check_real
+
+#: The grains of Li et al. 2010: 3 mm and 5 mm beads (diameters), as mean radii r_a, m.
+GRAIN_RADII = {"3 mm grains": 1.5e-3, "5 mm grains": 2.5e-3}
+#: Widest container of the default view, m: the experiments span 21 to 104 mm.
+DEFAULT_MAX_DIAMETER = 0.11
+
+
+@dataclass(frozen=True)
+class SaturationLine:
+    """Eq. (19) for one grain size: diameters (m) and saturation pressures (Pa) of its
+    two ends, and the point of the container ``R = r_ratio r_a`` asked for."""
+
+    label: str
+    r_a: float
+    diameter: np.ndarray
+    pressure: np.ndarray
+    at_diameter: float
+    at_pressure: float
+
+
+@dataclass(frozen=True)
+class SaturationView:
+    """The model's lines, Janssen's line (diameter m, pressure Pa, K from Jaky), the
+    coefficient B of eq. (20) (Pa/m, of the last grain size: it does not depend on r_a)
+    and a sentence on what B means. Without wall friction there is nothing to draw:
+    ``lines`` is empty, B is None and ``note`` says why."""
+
+    lines: tuple[SaturationLine, ...]
+    janssen_diameter: np.ndarray
+    janssen_pressure: np.ndarray
+    B: float | None
+    note: str
+
+
+NO_SATURATION = ("no saturation without wall friction (φ = 0): the base pressure grows "
+                 "without bound, in the model and in Janssen's formula alike")
+
+
+def saturation_lines(column: Column2D, r_ratio: float,
+                     grain_radii: Mapping[str, float] | None = None,
+                     D_max: float = DEFAULT_MAX_DIAMETER) -> SaturationView:
+    """Fig. 7 for the friction and stacking of ``column`` (``MeanField3D.from_column``).
+
+    ``r_ratio`` is R / r_a of the container to mark, in (1, 1000]; ``grain_radii`` maps a
+    label to a mean grain radius r_a, m (default :data:`GRAIN_RADII`); ``D_max`` is the
+    widest diameter drawn, m, in (0, 100], widened to hold the marked containers.
+    Raises ModelLimitError (the model's own message) if the marked container is narrower
+    than eq. (18) allows.
+    """
+    r_ratio = check_real("r_ratio", r_ratio, 1.0, 1000.0, lo_open=True)
+    D_max = check_real("D_max", D_max, 0.0, 100.0, lo_open=True, unit="m")
+    radii = dict(GRAIN_RADII if grain_radii is None else grain_radii)
+    # The marked containers are refused here if eq. (18) refuses them, friction or not.
+    marked = {label: MeanField3D.from_column(column, r_ratio * r_a, r_a)
+              for label, r_a in radii.items()}
+    if column.phi == 0.0:
+        return SaturationView((), np.zeros(0), np.zeros(0), None, NO_SATURATION)
+    d_max = max(D_max, 1.05 * 2.0 * r_ratio * max(radii.values()))
+    lines = []
+    for label, at in marked.items():
+        d = np.array([2.0 * narrowest_radius(at.r_a, at.r_m), d_max])
+        p = np.array([MeanField3D.from_column(column, x / 2.0, at.r_a).saturation_pressure
+                      for x in d])
+        lines.append(SaturationLine(label, at.r_a, d, p, 2.0 * at.R, at.saturation_pressure))
+    d = np.array([min(line.diameter[0] for line in lines), d_max])
+    k, mu = k_jaky(column.eps), math.tan(column.phi_rad)
+    janssen = np.array([janssen_saturation(x, at.rho, mu, k, g=at.g) for x in d])
+    b = at.coefficients[1]
+    trend = "rises" if b > 0 else "falls" if b < 0 else "does not change"
+    note = f"model Pₙ = A R + B r_a: B = {b / 1e3:+.1f} kPa/m, Pₙ {trend} with grain size"
+    return SaturationView(tuple(lines), d, janssen, b, note)
