@@ -172,14 +172,15 @@ def targets(quick: bool) -> list[tuple[str, str, str, bool]]:
     out = []
     one = Column2D(10, 1000, 15.0, 15.0)
     t_one, net, _ = timed(lambda: solve_network(one, "uniform", 100.0), budget)
-    out.append(("one packing, m = 10, 1000 layers (solve_network)", "<= 5 ms",
-                f"{1e3 * t_one:.2f} ms", t_one <= 5e-3))
+    out.append(("one packing, m = 10, 1000 layers (solve_network)", "<= 2 ms",
+                f"{1e3 * t_one:.2f} ms", t_one <= 2e-3))
     ens = Column2D(20, 500, 15.0, 15.0, spread=0.1)
     K = 100 if quick else 1000
     t_ens, _, _ = timed(lambda: solve_ensemble(ens, K, "uniform", 100.0), budget)
     rate = K * ens.layers * ens.contacts_per_row / t_ens
-    out.append((f"ensemble, K = {K}, m = 20, 500 layers, seeds drawn too", ">= 1e8 forces/s",
-                f"{rate:.3g} forces/s ({1e3 * t_ens:.0f} ms)", rate >= 1e8))
+    out.append((f"ensemble, K = {K}, m = 20, 500 layers, seeds drawn too",
+                ">= 1.4e8 forces/s", f"{rate:.3g} forces/s ({1e3 * t_ens:.0f} ms)",
+                rate >= 1.4e8))
     loads = iter(np.linspace(1.0, 1e3, 100_000))
 
     def new_top():
