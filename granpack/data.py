@@ -350,6 +350,15 @@ class Li2010Validation:
         intercept ``B r_a`` proportional to r_a (paper: 178.67, i.e. -178.67).
     relative_error : float
         ``|refit_5mm.intercept - predicted| / |predicted|`` (paper: 4.1 %), a fraction.
+    ratio_3mm, ratio_5mm : float
+        B / A of eq. (19) that the 3 mm fit and eq. (21) imply: with D = 2 R in mm, a line
+        ``P = s D + c`` is ``A = 2000 s`` (Pa/m) and ``B = c / r_a``. About -2.5.
+    ratio_floor : float
+        -1: eq. (20) gives ``B / A = k_r (6 q - 3) / sqrt(3) - 1``, above -1 whenever
+        q > 1/2, which holds whenever phi < theta + eps (eq. 11). So the negative
+        intercepts of Li 2010 are out of the model's reach whatever the friction: the
+        4.1 % check compares the 5 mm intercept with the 3 mm one scaled by r_a, which
+        eq. (19) implies, but no friction of the model gives either intercept.
     """
 
     fit_3mm: LineFit
@@ -357,6 +366,9 @@ class Li2010Validation:
     refit_5mm: LineFit
     predicted_intercept_5mm: float
     relative_error: float
+    ratio_3mm: float
+    ratio_5mm: float
+    ratio_floor: float = -1.0
 
 
 def validate_li2010(data: SaturationData | None = None) -> Li2010Validation:
@@ -384,6 +396,9 @@ def validate_li2010(data: SaturationData | None = None) -> Li2010Validation:
         refit_5mm=refit5,
         predicted_intercept_5mm=predicted,
         relative_error=abs(refit5.intercept - predicted) / abs(predicted),
+        # A = 2000 s Pa/m from s Pa/mm; r_a = 1.5 mm and 2.5 mm (sizes are diameters).
+        ratio_3mm=fit3.intercept / (1.5e-3 * 2000.0 * fit3.slope),
+        ratio_5mm=refit5.intercept / (2.5e-3 * 2000.0 * refit5.slope),
     )
 
 

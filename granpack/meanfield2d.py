@@ -110,9 +110,10 @@ def meanfield_saturation(column: Column2D) -> float:
 
     The fixed point, taken under a wide layer, of the two-layer step
     Q -> (1 - L) (Q + c_n) + c_w with the column's mean coefficients
-    (:func:`meanfield_closed_form`): exact for equal radii, and where radii spread the
-    level about which the recursion of :func:`meanfield_curve` settles (its coefficients
-    of one layer do not depend on the load above it, so its mean obeys the mean map).
+    (:func:`meanfield_closed_form`): exact for equal radii; where radii spread, the level
+    about which the recursion of :func:`meanfield_curve` settles, to within the small
+    correlation of neighbouring layers' coefficients (0.3 % at spread 0.2, 0.7 % at 0.4,
+    tests/test_saturation.py).
     """
     c_n, loss, c_w = _pair_means(column)
     if loss <= 0.0:

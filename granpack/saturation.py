@@ -12,9 +12,11 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from .data import SaturationData
 from .geometry import Column2D
 from .janssen import janssen_saturation, k_jaky
 from .meanfield import MeanField3D, narrowest_radius
@@ -90,3 +92,25 @@ def saturation_lines(column: Column2D, r_ratio: float,
     trend = "rises" if b > 0 else "falls" if b < 0 else "does not change"
     note = f"model Pₙ = A R + B r_a: B = {b / 1e3:+.1f} kPa/m, Pₙ {trend} with grain size"
     return SaturationView(tuple(lines), d, janssen, b, note)
+
+
+def model_over_points(data: SaturationData, phi: float = 15.0, eps: float = 15.0, *,
+                      r_a: float | None = None, **kwargs: Any) -> np.ndarray:
+    """Eq. (19)'s saturation pressure over each measured one, (rows,).
+
+    The honest measure of the paper's validation: with the paper's example friction
+    (phi = eps = 15 degrees), a 1500 kg/m^3 bulk and equal discs, eq. (19) lies 2.1 to
+    3.6 times above the Li 2010 points and, with 1.5 mm grains, 2.0 to 2.4 times above
+    Liu 2009's. ``data`` is a ``granpack.data.SaturationData``; ``r_a`` (m) is the mean
+    grain radius, taken from the data's particle sizes (diameters) unless given (Liu
+    2009 gives none); other keywords go to :class:`MeanField3D`.
+    """
+    if r_a is None:
+        if data.particle_size_m is None:
+            raise ValueError(f"{data.source} gives no particle size: pass r_a, m")
+        radii = data.particle_size_m / 2.0
+    else:
+        radii = np.full(len(data), check_real("r_a", r_a, 0.0, 1.0, lo_open=True, unit="m"))
+    model = [MeanField3D(d / 2.0, a, phi, eps, **kwargs).saturation_pressure
+             for d, a in zip(data.diameter_m, radii, strict=True)]
+    return np.asarray(model) / data.pressure_pa

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from granpack import data
+from granpack import MeanField3D, data
 from granpack.data import (
     LineFit,
     SaturationData,
@@ -22,6 +22,7 @@ from granpack.data import (
     validate_li2010,
     validate_liu2009,
 )
+from granpack.saturation import model_over_points
 
 # Table 1 as printed: D (mm), P_3mm (Pa), P_5mm (Pa).
 TABLE1_D = [21.3, 27.0, 33.8, 47.2, 68.2, 103.9]
@@ -337,3 +338,26 @@ def test_csv_headers_give_the_source() -> None:
 def test_saturation_data_is_the_documented_type() -> None:
     assert isinstance(li2010(), SaturationData)
     assert isinstance(liu2009(), SaturationData)
+
+
+def test_the_li2010_intercepts_are_out_of_the_models_reach():
+    """B / A of eq. (20) is k_r (6 q - 3) / sqrt(3) - 1 > -1 whenever q > 1/2 (phi below
+    theta + eps); Li 2010's lines imply about -2.5, whatever the friction."""
+    check = validate_li2010()
+    assert check.ratio_floor == -1.0
+    assert check.ratio_3mm == pytest.approx(-2.53, abs=0.01)
+    assert check.ratio_5mm == pytest.approx(-2.63, abs=0.01)
+    for phi, eps in ((1.0, 0.0), (15.0, 15.0), (40.0, 25.0), (59.0, 0.5)):
+        model = MeanField3D(0.05, 1.5e-3, phi, eps)
+        A, B = model.coefficients
+        assert model.q > 0.5
+        assert B / A > check.ratio_floor > check.ratio_3mm
+
+
+def test_eq19_with_the_papers_friction_lies_far_above_the_points():
+    li = model_over_points(li2010())
+    assert li.min() == pytest.approx(2.1, abs=0.05) and li.max() == pytest.approx(3.56, abs=0.05)
+    liu = model_over_points(liu2009(), r_a=1.5e-3)
+    assert liu.min() == pytest.approx(2.04, abs=0.05) and liu.max() == pytest.approx(2.37, abs=0.05)
+    with pytest.raises(ValueError, match="gives no particle size: pass r_a"):
+        model_over_points(liu2009())
