@@ -34,7 +34,7 @@ from functools import cached_property
 import numpy as np
 
 from . import sweep
-from .geometry import LIMIT_TOLERANCE, Column2D
+from .geometry import Column2D, check_limits
 from .loads import LOADS, check_top_load, top_distribution
 from .network import first_tension
 from .validation import ModelLimitError, check_choice, check_int
@@ -67,29 +67,18 @@ def ensemble_radii(column: Column2D, seeds: np.ndarray) -> np.ndarray:
 
 
 def _check_packings(column: Column2D, seeds: np.ndarray, radii: np.ndarray) -> None:
-    """Refuse the ensemble if any packing is at or past a limit of the model.
-
-    The limits are ``Column2D.check``'s, evaluated for every packing at once (theta is
-    largest where r_i + r_{i+1} is); an offending packing is rebuilt as a Column2D so
-    that the message is the model's own, prefixed by which packing it is.
-    """
+    """Refuse the ensemble if any packing is at or past a limit of the model
+    (``geometry.check_limits``), naming the first such packing and its seed."""
     pair = radii[:, :-1] + radii[:, 1:]
+    # theta is largest where r_i + r_{i+1} is, smallest where it is smallest.
     theta_max = np.degrees(np.arccos(column.r_m / pair.max(axis=1)))
     theta_min = np.degrees(np.arccos(column.r_m / pair.min(axis=1)))
-    bad = (theta_max + column.eps >= 90.0 - LIMIT_TOLERANCE) | (
-        column.phi >= theta_min + column.eps - LIMIT_TOLERANCE
-    )
-    if not bad.any():
-        return
-    k = int(np.argmax(bad))
-    seed = int(seeds[k])
-    try:
-        dataclasses.replace(column, seed=seed)
-    except ModelLimitError as exc:
-        raise ModelLimitError(f"packing {k} of the ensemble (seed {seed}): {exc}") from None
-    raise ModelLimitError(  # pragma: no cover - the two checks evaluate the same formula
-        f"packing {k} of the ensemble (seed {seed}) is at a limit of the model"
-    )
+    for k in range(len(seeds)):
+        try:
+            check_limits(float(theta_min[k]), float(theta_max[k]), column.eps, column.phi)
+        except ModelLimitError as exc:
+            raise ModelLimitError(
+                f"packing {k} of the ensemble (seed {int(seeds[k])}): {exc}") from None
 
 
 class Ensemble:

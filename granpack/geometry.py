@@ -36,6 +36,34 @@ LIMIT_TOLERANCE = 1e-9
 MAX_LAYERS = 10_000_000
 
 
+def check_limits(theta_min: float, theta_max: float, eps: float, phi: float) -> None:
+    """Refuse stacking angles and friction at or past the limits of the model, degrees.
+
+    The one statement of the limits (docs/model.md section 1), for a column, for each
+    packing of an ensemble and for the 3-D model's mean angle alike.
+
+    Raises
+    ------
+    ModelLimitError
+        If ``theta_max + eps >= 90`` (to within ``LIMIT_TOLERANCE``): the two supports
+        of an internal particle become parallel (eq. 7's divisor sin(gamma3 + gamma4 +
+        2 eps) vanishes); or if ``phi >= theta_min + eps``: a border particle would pass
+        a negative force on (eq. 5's sin(theta_i + eps - phi), eq. 11's p <= 0).
+    """
+    if theta_max + eps >= 90.0 - LIMIT_TOLERANCE:
+        raise ModelLimitError(
+            f"theta + eps must stay below 90 degrees (the supports of a particle become "
+            f"parallel); this packing has theta up to {theta_max:.6g} degrees, so eps "
+            f"must be below {90.0 - theta_max:.6g}; got eps = {eps:g}"
+        )
+    low = theta_min + eps
+    if phi >= low - LIMIT_TOLERANCE:
+        raise ModelLimitError(
+            f"phi must stay below theta + eps = {low:.6g} degrees (else a border particle "
+            f"pulls on its neighbour, eq. 5); got phi = {phi:g}"
+        )
+
+
 @dataclass(frozen=True)
 class Column2D:
     """A staggered column of discs between two walls, layer by layer.
@@ -111,25 +139,11 @@ class Column2D:
         Raises
         ------
         ModelLimitError
-            If ``theta_i + eps >= 90`` degrees (to within ``LIMIT_TOLERANCE``) for some
-            row: the two supports of an internal particle become parallel (eq. 7's
-            divisor sin(gamma3 + gamma4 + 2 eps) vanishes); or if ``phi >= theta_i + eps``:
-            a border particle would pass a negative force on (eq. 5's sin(theta_i + eps - phi)).
+            If some row's ``theta_i + eps`` reaches 90 degrees or ``phi`` reaches it
+            (:func:`check_limits`).
         """
         theta = np.degrees(self.theta)
-        top = float(theta.max()) + self.eps
-        if top >= 90.0 - LIMIT_TOLERANCE:
-            raise ModelLimitError(
-                f"theta + eps must stay below 90 degrees (the supports of a particle become "
-                f"parallel); this packing has theta up to {theta.max():.6g} degrees, so eps "
-                f"must be below {90.0 - theta.max():.6g}; got eps = {self.eps:g}"
-            )
-        low = float(theta.min()) + self.eps
-        if self.phi >= low - LIMIT_TOLERANCE:
-            raise ModelLimitError(
-                f"phi must stay below theta + eps = {low:.6g} degrees (else a border particle "
-                f"pulls on its neighbour, eq. 5); got phi = {self.phi:g}"
-            )
+        check_limits(float(theta.min()), float(theta.max()), self.eps, self.phi)
 
     # -- derived geometry ------------------------------------------------------------------
 

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .constants import GLASS_BULK_DENSITY, STANDARD_GRAVITY
-from .geometry import Column2D
+from .geometry import Column2D, check_limits
 from .validation import ModelLimitError, check_int, check_real
 
 SQRT3 = math.sqrt(3.0)
@@ -48,15 +48,7 @@ def attenuation(theta: float, eps: float, phi: float) -> tuple[float, float]:
     theta = check_real("theta", theta, 0.0, 90.0, lo_open=True, hi_open=True, unit="degrees")
     eps = check_real("eps", eps, 0.0, 90.0, hi_open=True, unit="degrees")
     phi = check_real("phi", phi, 0.0, 90.0, hi_open=True, unit="degrees")
-    if theta + eps >= 90.0:
-        raise ModelLimitError(
-            f"theta + eps must stay below 90 degrees; got {theta:g} + {eps:g} = {theta + eps:g}"
-        )
-    if phi >= theta + eps:
-        raise ModelLimitError(
-            f"phi must stay below theta + eps = {theta + eps:g} degrees (else p <= 0, eq. 11); "
-            f"got phi = {phi:g}"
-        )
+    check_limits(theta, theta, eps, phi)
     t, e, f = math.radians(theta), math.radians(eps), math.radians(phi)
     u, v = wall_losses(t, t, e, f)
     return 1.0 - float(u), 1.0 - float(v)
