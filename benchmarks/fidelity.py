@@ -137,8 +137,8 @@ def run_scene(scene: Scene, quick: bool) -> tuple[list[dict], dict]:
     levels = [
         ("Janssen, K from Jaky", 1, lambda: janssen_curve(col, top),
          f"K = {k_jaky(col.eps):.3f}"),
-        ("Janssen, K fitted", 1, lambda: janssen_curve(col, top, fit.K),
-         f"K = {fit.K:.3f}" + (" (bracket edge)" if fit.at_bracket_edge else "")),
+        ("Janssen, K fitted", 1, lambda: janssen_curve(col, top, fit.params["K"]),
+         f"K = {fit.params['K']:.3f}" + (" (on a bound)" if fit.at_bound else "")),
         ("mean field, closed form", 2, lambda: meanfield_pressure(col, top, closed_form=True),
          "eq. (12) on the m / m+1 column"),
         ("mean field, recursion", 2, lambda: meanfield_pressure(col, top), "vectorised"),

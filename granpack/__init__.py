@@ -8,9 +8,11 @@ SI units throughout, angles in degrees where a person types them.
 """
 
 from . import data
+from .distribution import force_distribution
 from .ensemble import Ensemble, solve_ensemble
+from .fitting import Fit, fit_janssen, fit_meanfield3d, fit_network
 from .geometry import Column2D
-from .janssen import fit_janssen_k, janssen_pressure, janssen_saturation, k_en1991, k_jaky
+from .janssen import janssen_pressure, janssen_saturation, k_en1991, k_jaky
 from .loads import LOADS, top_load
 from .meanfield import (
     MeanField3D,
@@ -30,6 +32,7 @@ __all__ = [
     "BaseCurve",
     "Column2D",
     "Ensemble",
+    "Fit",
     "MeanField3D",
     "ModelLimitError",
     "Network2D",
@@ -37,7 +40,10 @@ __all__ = [
     "base_curve",
     "border_rate",
     "data",
-    "fit_janssen_k",
+    "fit_janssen",
+    "fit_meanfield3d",
+    "fit_network",
+    "force_distribution",
     "janssen_column",
     "janssen_pressure",
     "janssen_saturation",

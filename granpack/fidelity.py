@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .fitting import Fit, fit_janssen
 from .geometry import Column2D
-from .janssen import JanssenKFit, fit_janssen_k
 from .meanfield2d import meanfield_closed_form, meanfield_curve
 from .network import base_curve
 from .slab import janssen_column, slab
@@ -62,16 +62,16 @@ def janssen_curve(column: Column2D, top_load: float = 0.0, K: float | None = Non
     return janssen_column(column, top_load, K)
 
 
-def janssen_fit(column: Column2D, top_load: float, pressure: np.ndarray) -> JanssenKFit:
+def janssen_fit(column: Column2D, top_load: float, pressure: np.ndarray) -> Fit:
     """The K with which Janssen's slab best fits ``pressure`` (Pa, one per layer).
 
-    Least squares over the whole curve (``janssen.fit_janssen_k``): how well the
-    continuum can mimic the discrete model at best. Needs phi > 0.
+    Least squares over the whole curve (``fitting.fit_janssen``; K is ``params["K"]``):
+    how well the continuum can mimic the discrete model at best. Needs phi > 0.
     """
     top_load = check_real("top_load", top_load, 0.0, 1e12, unit="N")
     s = slab(column)
-    return fit_janssen_k(s.depth, pressure, s.width, s.rho, s.mu_w, top_load / s.area, "slab",
-                         g=column.g)
+    return fit_janssen(s.depth, pressure, width=s.width, rho=s.rho, mu_w=s.mu_w,
+                       P0=top_load / s.area, geometry="slab", g=column.g)
 
 
 def meanfield_pressure(column: Column2D, top_load: float = 0.0,

@@ -80,8 +80,8 @@ def test_janssen_fit_recovers_the_k_of_a_janssen_curve():
     column = Column2D(8, 400, 15.0, 15.0)
     curve = janssen_curve(column, 30.0, K=0.27)
     fit = janssen_fit(column, 30.0, curve)
-    assert fit.K == pytest.approx(0.27, rel=1e-9)
-    assert fit.max_residual <= 1e-9 * curve.max()
+    assert fit.params["K"] == pytest.approx(0.27, rel=1e-9)
+    assert np.abs(fit.residuals).max() <= 1e-9 * curve.max()
 
 
 def test_levels_two_to_four_are_their_models_over_the_base_area():

@@ -12,8 +12,6 @@ from hypothesis import strategies as st
 
 from granpack.janssen import (
     K_MAX,
-    JanssenKFit,
-    fit_janssen_k,
     janssen_pressure,
     janssen_saturation,
     k_en1991,
@@ -207,66 +205,6 @@ def test_k_helpers_refuse_bad_angles(helper, bad: object, exc: type) -> None:
 # --- fitting K -----------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("geometry", ["cylinder", "slab"])
-@pytest.mark.parametrize("k_true", [0.05, 0.3, 0.4321, 0.9, K_MAX])
-@pytest.mark.parametrize("p0", [0.0, 2e4])
-def test_fit_recovers_known_k(geometry: str, k_true: float, p0: float) -> None:
-    z = np.linspace(0.0, 4.0, 60)
-    sigma = janssen_pressure(z, D, RHO, MU, k_true, P0=p0, geometry=geometry)
-    fit = fit_janssen_k(z, sigma, D, RHO, MU, P0=p0, geometry=geometry)
-    assert isinstance(fit, JanssenKFit)
-    assert fit.K == pytest.approx(k_true, abs=1e-6)
-    assert fit.K == pytest.approx(k_true, rel=1e-10)
-    assert fit.rms_residual <= 1e-9 * float(np.max(sigma))
-    assert fit.at_bracket_edge == (k_true == K_MAX)
-
-
-def test_fit_is_least_squares_for_noisy_data() -> None:
-    rng = np.random.default_rng(7)
-    z = np.linspace(0.05, 3.0, 40)
-    sigma = janssen_pressure(z, D, RHO, MU, 0.5) * (1 + 0.02 * rng.standard_normal(z.size))
-    fit = fit_janssen_k(z, sigma, D, RHO, MU)
-
-    def cost(k: float) -> float:
-        return float(np.sum((janssen_pressure(z, D, RHO, MU, k) - sigma) ** 2))
-
-    assert fit.K == pytest.approx(0.5, rel=0.05)
-    for k in (fit.K * (1 - 1e-6), fit.K * (1 + 1e-6)):
-        assert cost(k) >= cost(fit.K)
-    assert fit.rms_residual == pytest.approx(math.sqrt(cost(fit.K) / z.size))
-    assert not fit.at_bracket_edge
-
-
-def test_fit_reports_the_bracket_edge() -> None:
-    # Hydrostatic data: the best K is as small as the bracket allows.
-    z = np.linspace(0.0, 2.0, 20)
-    fit = fit_janssen_k(z, RHO * G * z, D, RHO, MU, k_min=0.1)
-    assert fit.K == pytest.approx(0.1)
-    assert fit.at_bracket_edge
-
-
-@pytest.mark.parametrize(
-    ("kwargs", "exc", "pattern"),
-    [
-        ({"mu_w": 0.0}, ValueError, r"mu_w must lie in \(0, inf\)"),
-        ({"z": np.zeros(5)}, ValueError, "at least one depth above 0"),
-        ({"sigma": np.ones(4)}, ValueError, "same shape"),
-        ({"sigma": -np.ones(5)}, ValueError, r"sigma must lie in \[0, inf\] Pa"),
-        ({"k_min": 0.5, "k_max": 0.4}, ValueError, "k_min must be below k_max"),
-        ({"k_max": 2.0}, ValueError, r"k_max must lie in \(0, 1.1\]"),
-        ({"k_min": 0.0}, ValueError, r"k_min must lie in \(0, 1.1\]"),
-        ({"g": 0.0}, ValueError, "g and P0 are both 0"),
-        ({"z": ["a"] * 5}, TypeError, "z must be a real number"),
-    ],
-)
-def test_fit_refuses_bad_input(kwargs: dict, exc: type, pattern: str) -> None:
-    args = {"z": np.linspace(0, 1, 5), "sigma": np.ones(5), "D": D, "rho": RHO, "mu_w": MU}
-    args.update(kwargs)
-    with pytest.raises(exc, match=pattern):
-        fit_janssen_k(**args)
-
-
-# --- input checks --------------------------------------------------------------------------
 
 GOOD = {"z": 1.0, "D": D, "rho": RHO, "mu_w": MU, "K": K, "P0": 0.0, "geometry": "cylinder"}
 
