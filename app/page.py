@@ -1,9 +1,10 @@
-"""The explorer's page: controls, presets, the three plots, the notice and status lines.
+"""The explorer's page: controls, presets, the pictures, the notice and status lines.
 
-The page is the only part that knows about widgets and the address bar. A control sends
-its value to :meth:`Explorer.request`; the scene sends back what the picture was drawn
-with, so a refused value snaps back to the last good one. The address bar holds the
-scene that is on screen, so a copied link opens the same picture.
+The page is the only part that knows about widgets and the address bar. Each parameter
+gets the control :data:`CONTROLS` names for it, labelled and bounded by the parameter
+itself; a control sends its value to :meth:`Explorer.request`, and the parameter sends
+back what the picture was drawn with, so a refused value snaps back to the last good
+one. The address bar holds the scene on screen, so a copied link opens the same picture.
 """
 
 from __future__ import annotations
@@ -15,9 +16,21 @@ from typing import Any
 
 import panel as pn
 import param
-import serving
 from bokeh.model import Model
-from explorer import VIEW_PARAMS, EnsembleView, Explorer, Scene, scene_from_query
+
+from . import serving
+from .explorer import Explorer
+from .panel_workarounds import (
+    Live,
+    LiveButtons,
+    LiveFloatSlider,
+    LiveIntInput,
+    LiveIntSlider,
+    install_patch_guard,
+)
+from .scene import scene_from_query
+from .solve import Solver, refusal
+from .views import Views
 
 PROJECTOR_CSS = """
 :host { --base-font: 16px; }
@@ -33,105 +46,65 @@ NOTICE_STYLE = {
 HINT = ("Drag a slider or type a value: the pictures redraw at once. "
         "The buttons above show the paper's figures.")
 
-#: Which control each parameter gets; sliders also take typed values up to the bounds.
-SLIDERS = ("phi", "eps", "m", "layers", "magnitude", "spread", "r_ratio")
+#: The control of every parameter of the Scene and the ensemble's settings, in the
+#: order of the sidebar. Sliders also take typed values up to the parameter's bounds.
+CONTROLS = {
+    "phi": "slider", "eps": "slider", "m": "slider", "layers": "slider",
+    "load": "buttons", "magnitude": "slider", "spread": "slider", "seed": "number",
+    "r_ratio": "slider", "compare": "buttons",
+    "ensemble": "checkbox", "packings": "slider",
+}
+#: Button labels of the choices, label -> value.
 CHOICES = {"load": {"none": "none", "uniform": "uniform", "point": "point"},
            "compare": {"none": "none", "other loads": "loads", "other widths": "widths"}}
 
 
-class _Live:
-    """Handle a change from the browser at once, and answer it in one message.
-
-    Panel 1.9 waits 50 ms after a slider moves before it handles the move, to gather
-    the moves of a drag; the explorer needs no such wait, since moves that arrive while
-    a redraw runs are gathered anyway and only the last one is drawn. And it sends each
-    change the handling makes (the number box beside a slider, then the redraw) as a
-    message of its own; held, they go to the browser together, to be painted together.
-    """
-
-    _debounce = 5
-
-    #: Told of a value this widget's own parameters refused, (widget, {property: value}):
-    #: a value sent straight over the websocket, past what the control would send.
-    on_refused: Callable[[pn.widgets.Widget, dict[str, Any]], None] | None = None
-
-    def _process_events(self, events: dict[str, Any]) -> None:
-        with pn.io.hold():
-            try:
-                super()._process_events(events)
-            except (TypeError, ValueError, IndexError, KeyError):
-                if self.on_refused is None:
-                    raise
-                self.on_refused(self, events)
-
-
-class _LiveFloatSlider(_Live, pn.widgets.FloatSlider):
-    pass
-
-
-class _LiveIntSlider(_Live, pn.widgets.IntSlider):
-    pass
-
-
-class _LiveFloatInput(_Live, pn.widgets.FloatInput):
-    pass
-
-
-class _LiveIntInput(_Live, pn.widgets.IntInput):
-    pass
-
-
-class _LiveButtons(_Live, pn.widgets.RadioButtonGroup):
-    pass
-
-
-class LiveFloatSlider(pn.widgets.EditableFloatSlider):
-    """A slider with a box to type a value in, handled as soon as it moves."""
-
-    _slider_widget = _LiveFloatSlider
-    _input_widget = _LiveFloatInput
-
-
-class LiveIntSlider(pn.widgets.EditableIntSlider):
-    """The whole-number :class:`LiveFloatSlider`."""
-
-    _slider_widget = _LiveIntSlider
-    _input_widget = _LiveIntInput
-
-
-def _control(scene: Scene | EnsembleView, name: str) -> pn.widgets.Widget:
-    p = type(scene).param[name]
-    value = getattr(scene, name)
-    common: dict[str, Any] = dict(sizing_mode="stretch_width", stylesheets=[PROJECTOR_CSS],
-                                  css_classes=[f"control-{name}"])
-    if name in ("seed", *CHOICES):  # the other controls have no help text in Panel 1.9
+def control(owner: param.Parameterized, name: str) -> pn.widgets.Widget:
+    """The control of parameter ``name`` of ``owner``, showing its value."""
+    p = type(owner).param[name]
+    kind, value = CONTROLS[name], getattr(owner, name)
+    common: dict[str, Any] = dict(stylesheets=[PROJECTOR_CSS], css_classes=[f"control-{name}"])
+    if kind == "checkbox":
+        return pn.widgets.Checkbox(label=p.label, value=value, margin=(12, 10, 4, 10), **common)
+    common["sizing_mode"] = "stretch_width"
+    if kind in ("buttons", "number"):  # sliders have no help text in Panel 1.9
         common["description"] = p.doc
-    if name in CHOICES:
-        return _LiveButtons(options=CHOICES[name], value=value,
-                                           button_type="primary", button_style="outline",
-                                           **common)
+    if kind == "buttons":
+        return LiveButtons(options=CHOICES[name], value=value, color="primary",
+                           variant="outline", **common)
     lo, hi = p.bounds
-    soft_lo, soft_hi = p.get_soft_bounds()
-    if name == "seed":
+    if kind == "number":
         # The browser holds whole numbers exactly only up to 2**53 - 1.
-        return _LiveIntInput(name=p.label, value=value, start=lo, end=min(hi, 2**53 - 1),
-                             **common)
+        return LiveIntInput(label=p.label, value=value, start=lo, end=min(hi, 2**53 - 1),
+                            **common)
+    soft_lo, soft_hi = p.get_soft_bounds()
     if isinstance(p, param.Integer):
-        return LiveIntSlider(name=p.label, value=value, start=soft_lo,
-                                            end=soft_hi, fixed_start=lo, fixed_end=hi,
-                                            **common)
-    return LiveFloatSlider(name=p.label, value=value, start=soft_lo,
-                                          end=soft_hi, step=p.step, fixed_start=lo,
-                                          fixed_end=hi, **common)
+        return LiveIntSlider(label=p.label, value=value, start=soft_lo, end=soft_hi,
+                             fixed_start=lo, fixed_end=hi, **common)
+    return LiveFloatSlider(label=p.label, value=value, start=soft_lo, end=soft_hi,
+                           step=p.step, fixed_start=lo, fixed_end=hi, **common)
 
 
-def _apply_preset(explorer: Explorer, key: str, event: param.parameterized.Event) -> None:
-    with pn.io.hold():
-        explorer.apply_preset(key)
+def parts(widget: pn.widgets.Widget) -> list[pn.widgets.Widget]:
+    """A control and the live widgets inside it (the slider and box of an editable one)."""
+    inner = [w for w in widget.select(pn.widgets.Widget) if isinstance(w, Live)]
+    return [widget, *(w for w in inner if w is not widget)]
+
+
+def control_of(model: Model) -> str | None:
+    """The parameter whose control holds the Bokeh ``model``, or None."""
+    doc = model.document
+    if doc is None:
+        return None
+    for root in doc.models:
+        for css in getattr(root, "css_classes", None) or ():
+            if css.startswith("control-") and (root is model or model in root.references()):
+                return css[len("control-"):]
+    return None
 
 
 def _link(explorer: Explorer, widget: pn.widgets.Widget, name: str) -> None:
-    owner = explorer.view if name in VIEW_PARAMS else explorer.scene
+    owner = explorer.owner(name)
 
     def send(event: param.parameterized.Event) -> None:
         with pn.io.hold():  # every change of one redraw goes to the browser in one message
@@ -139,18 +112,12 @@ def _link(explorer: Explorer, widget: pn.widgets.Widget, name: str) -> None:
                 widget.value = getattr(owner, name)  # show what the picture uses
 
     def receive(event: param.parameterized.Event) -> None:
-        # The scene's value now, not the event's: a refused value has been put back by
-        # the time this runs, and the control must show the value that was drawn.
+        # The parameter's value now, not the event's: a refused value has been put back
+        # by the time this runs, and the control must show the value that was drawn.
         widget.value = getattr(owner, name)
 
     widget.param.watch(send, "value")
     owner.param.watch(receive, name)
-
-
-def _parts(widget: pn.widgets.Widget) -> list[pn.widgets.Widget]:
-    """A control and the widgets inside it (the slider and the box of an editable one)."""
-    inner = [getattr(widget, part, None) for part in ("_slider", "_value_edit")]
-    return [widget, *(w for w in inner if isinstance(w, pn.widgets.Widget))]
 
 
 def _put_back(widget: pn.widgets.Widget, value: object) -> None:
@@ -161,7 +128,8 @@ def _put_back(widget: pn.widgets.Widget, value: object) -> None:
         widget.value = value
 
 
-def _guard(explorer: Explorer, controls: dict[str, pn.widgets.Widget]) -> Callable:
+def _guard(explorer: Explorer,
+           controls: dict[str, pn.widgets.Widget]) -> Callable[[Model, str, object], None]:
     """Have the explorer refuse, in its own words, what the controls' parameters or
     Bokeh's typed properties refused, and put the control back to the picture's value.
 
@@ -170,53 +138,21 @@ def _guard(explorer: Explorer, controls: dict[str, pn.widgets.Widget]) -> Callab
     def refuse(name: str, value: object) -> None:
         with pn.io.hold():
             explorer.request(name, value)  # says why, naming the range
-            owner = explorer.view if name in VIEW_PARAMS else explorer.scene
-            for part in _parts(controls[name]):
-                _put_back(part, getattr(owner, name))
+            for part in parts(controls[name]):
+                _put_back(part, getattr(explorer.owner(name), name))
 
     for name, widget in controls.items():
-        for part in _parts(widget):
-            if isinstance(part, _Live):
+        for part in parts(widget):
+            if isinstance(part, Live):
                 part.on_refused = lambda w, events, name=name: refuse(
                     name, events.get("value", next(iter(events.values()), None)))
 
     def bokeh_refused(model: Model, attr: str, value: object) -> None:
-        for name, widget in controls.items():
-            if any(m is model for part in _parts(widget) for m, _ in part._models.values()):
-                refuse(name, value)
-                serving.resend(model, attr)
-                return
+        name = control_of(model)
+        if name in controls:
+            refuse(name, value)
+            serving.resend(model, attr)
     return bokeh_refused
-
-
-def _ensemble_controls(explorer: Explorer,
-                       widgets: dict[str, pn.widgets.Widget]) -> list[pn.viewable.Viewable]:
-    """The ensemble view's switch, its K and its progress bar (fidelity level 4)."""
-    p = EnsembleView.param["ensemble"]
-    switch = pn.widgets.Checkbox(name=p.label, value=explorer.view.ensemble,
-                                 stylesheets=[PROJECTOR_CSS], css_classes=["control-ensemble"],
-                                 margin=(12, 10, 4, 10))
-    widgets["ensemble"] = switch
-    widgets["packings"] = packings = _control(explorer.view, "packings")
-    for name in VIEW_PARAMS:
-        _link(explorer, widgets[name], name)
-    progress = pn.indicators.Progress(value=0, max=100, visible=False, height=16,
-                                      sizing_mode="stretch_width", margin=(0, 10),
-                                      css_classes=["ensemble-progress"])
-
-    def follow(*_: param.parameterized.Event) -> None:
-        progress.value = explorer.progress
-        progress.visible = explorer.view.ensemble and explorer.progress < 100
-
-    explorer.param.watch(follow, "progress")
-    explorer.view.param.watch(follow, "ensemble")
-    return [switch, packings, progress]
-
-
-def _labelled(name: str, widget: pn.widgets.Widget) -> pn.Column:
-    label = pn.pane.HTML(f"<b>{html.escape(Scene.param[name].label)}</b>",
-                         styles={"font-size": "16px"}, margin=(6, 10, 0, 10))
-    return pn.Column(label, widget, sizing_mode="stretch_width")
 
 
 def _notice_html(explorer: Explorer) -> str:
@@ -236,95 +172,102 @@ def configure() -> None:
     """Load Panel's extensions for a served page, with fonts sized for a projector."""
     # Bokeh widgets read their font size from this variable, through their shadow roots.
     pn.extension(design="native", global_css=[":root { --bokeh-font-size: 16px; }"])
-    serving.install_patch_guard()
+    install_patch_guard()
 
 
-def bokeh_plots(explorer: Explorer) -> tuple[pn.viewable.Viewable, ...]:
-    """The explorer's own plots: Bokeh figures built once, updated in place, each with
-    its title and legend as static HTML."""
-    def titled(view: Any, **sizing: Any) -> pn.Column:
-        return pn.Column(pn.pane.HTML(view.title, margin=(4, 10, 0, 10)),
-                         pn.pane.Bokeh(view.figure, **sizing), **sizing)
-
-    force_map = titled(explorer.map, sizing_mode="stretch_height", width=420)
-    force_map.append(pn.pane.HTML(explorer.map.legend, margin=(0, 10)))
-    plots = [force_map]
-    for view in (explorer.curve, explorer.saturation):
-        column = titled(view, sizing_mode="stretch_both")
-        column[1] = pn.Row(column[1], pn.pane.HTML(view.legend, width=290, margin=(30, 6)),
-                           sizing_mode="stretch_both")
-        plots.append(column)
-    return tuple(plots)
+def widget_label(explorer: Explorer, name: str) -> str:
+    """The label of parameter ``name``, as its control shows it."""
+    return type(explorer.owner(name)).param[name].label
 
 
-def build_page(
-    query: dict[str, str] | None = None,
-    explorer_type: type[Explorer] = Explorer,
-    plots: Callable[[Explorer], tuple[pn.viewable.Viewable, ...]] = bokeh_plots,
-) -> pn.viewable.Viewable:
+def _sidebar(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) -> pn.Column:
+    items: list[pn.viewable.Viewable] = []
+    for name in CONTROLS:
+        widgets[name] = widget = control(explorer.owner(name), name)
+        _link(explorer, widget, name)
+        if name in CHOICES:
+            label = pn.pane.HTML(f"<b>{html.escape(widget_label(explorer, name))}</b>",
+                                 styles={"font-size": "16px"}, margin=(6, 10, 0, 10))
+            items.append(pn.Column(label, widget, sizing_mode="stretch_width"))
+        else:
+            items.append(widget)
+    magnitude = widgets["magnitude"]
+    magnitude.disabled = explorer.scene.load == "none"
+    explorer.scene.param.watch(lambda e: setattr(magnitude, "disabled", e.new == "none"),
+                               "load")
+    # The ensemble's progress, shown while it runs.
+    progress = pn.indicators.Progress(value=0, max=100, visible=False, height=16,
+                                      sizing_mode="stretch_width", margin=(0, 10),
+                                      css_classes=["ensemble-progress"])
+
+    def follow(*_: param.parameterized.Event) -> None:
+        progress.value = explorer.progress
+        progress.visible = explorer.settings.ensemble and explorer.progress < 100
+
+    explorer.param.watch(follow, "progress")
+    explorer.settings.param.watch(follow, "ensemble")
+    items.append(progress)
+    return pn.Column(*items, width=330, scroll=True, sizing_mode="stretch_height",
+                     margin=(0, 6))
+
+
+def _header(explorer: Explorer) -> pn.Row:
+    buttons = []
+    for key, preset in explorer.presets.items():
+        button = pn.widgets.Button(label=preset["label"], description=preset["title"],
+                                   color="primary", css_classes=[f"preset-{key}"],
+                                   stylesheets=[PROJECTOR_CSS], margin=(4, 4))
+        button.on_click(partial(_apply_preset, explorer, key))
+        buttons.append(button)
+    title = pn.pane.HTML(
+        "<div style='font-size:26px;font-weight:700;color:#1d2b3a'>Grains in a column</div>"
+        "<div style='font-size:15px;color:#44505c'>force chains, wall friction and the silo "
+        "effect · discrete packing model of Jiang, Wu, Sun, Xie and Yang</div>",
+        margin=(4, 10), sizing_mode="stretch_width", min_width=360,
+    )
+    return pn.Row(title, pn.pane.HTML("<b style='font-size:16px'>Paper's figures:</b>",
+                               margin=(14, 4)), *buttons,
+                  sizing_mode="stretch_width", styles={"border-bottom": "1px solid #ddd"})
+
+
+def _apply_preset(explorer: Explorer, key: str, event: param.parameterized.Event) -> None:
+    with pn.io.hold():
+        explorer.apply_preset(key)
+
+
+def build_page(query: dict[str, str] | None = None, views: Views | None = None,
+               solver: Solver | None = None) -> pn.viewable.Viewable:
     """The whole explorer for one browser session.
 
-    ``query`` is the link's scene (default: the session's URL query); ``explorer_type``
-    and ``plots`` let the plain-drawing baseline of ``plain.py`` reuse the page.
+    ``query`` is the link's scene (default: the session's URL query); ``views`` and
+    ``solver`` let the plain-drawing baseline of ``plain.py`` reuse the page.
     """
     if query is None:
         args = pn.state.session_args or {}
         query = {k: v[0].decode("utf-8", "replace") for k, v in args.items() if v}
-    scene, note = scene_from_query(query)
-    explorer = explorer_type(scene)
+    scene, note = scene_from_query(query, refusal)
+    explorer = Explorer(scene, views=views, solver=solver)
     explorer.message = note
-
-    controls, widgets = [], {}
-    for name in Scene.param:
-        if name == "name":
-            continue
-        widgets[name] = widget = _control(scene, name)
-        _link(explorer, widget, name)
-        controls.append(_labelled(name, widget) if name in CHOICES else widget)
-        if name == "magnitude":
-            magnitude = widget
-    controls.extend(_ensemble_controls(explorer, widgets))
-    magnitude.disabled = scene.load == "none"
-    scene.param.watch(lambda e: setattr(magnitude, "disabled", e.new == "none"), "load")
-
-    buttons = []
-    for key, preset in explorer.presets.items():
-        button = pn.widgets.Button(name=preset["label"], description=preset["title"],
-                                   button_type="primary", css_classes=[f"preset-{key}"],
-                                   stylesheets=[PROJECTOR_CSS], margin=(4, 4))
-        button.on_click(partial(_apply_preset, explorer, key))
-        buttons.append(button)
+    widgets: dict[str, pn.widgets.Widget] = {}
+    sidebar = _sidebar(explorer, widgets)
 
     notice = pn.pane.HTML(_notice_html(explorer), sizing_mode="stretch_width", height=58,
                           margin=(4, 10), css_classes=["notice-line"])
-    status = pn.pane.Bokeh(explorer.status_bar.figure, sizing_mode="stretch_width",
-                           height=30, margin=(0, 10))
 
     def renotice(*_: param.parameterized.Event) -> None:
         notice.object = _notice_html(explorer)
 
     explorer.param.watch(renotice, ["message", "caption"])
-    explorer.status_bar.follow_address_bar()
-    if pn.state.curdoc is not None and pn.state.curdoc.session_context is not None:
-        pn.state.onload(explorer.status_bar.send_address)
+    shown = explorer.views
+    shown.status.follow_address_bar()
+    if serving.session_document() is not None:
+        pn.state.onload(shown.status.send_address)
 
-    title = pn.pane.HTML(
-        "<div style='font-size:26px;font-weight:700;color:#1d2b3a'>Grains in a column</div>"
-        "<div style='font-size:15px;color:#44505c'>force chains, wall friction and the silo "
-        "effect · discrete packing model of Jiang, Wu, Sun, Xie and Yang</div>",
-        margin=(4, 10), width=720,
-    )
-    header = pn.Row(title, pn.Spacer(sizing_mode="stretch_width"),
-                    pn.pane.HTML("<b style='font-size:16px'>Paper's figures:</b>",
-                                 margin=(14, 4)), *buttons,
-                    sizing_mode="stretch_width", styles={"border-bottom": "1px solid #ddd"})
-    sidebar = pn.Column(*controls, width=330, scroll=True, sizing_mode="stretch_height",
-                        margin=(0, 6))
-    force_map, curve, saturation = plots(explorer)
-    views = pn.Row(force_map, pn.Column(curve, saturation, sizing_mode="stretch_both"),
-                   sizing_mode="stretch_both")
-    main = pn.Column(notice, views, status, sizing_mode="stretch_both")
-    page = pn.Column(header, pn.Row(sidebar, main, sizing_mode="stretch_both"),
+    pictures = pn.Row(shown.forcemap, pn.Column(shown.basecurve, shown.saturation,
+                                                sizing_mode="stretch_both"),
+                      sizing_mode="stretch_both")
+    main = pn.Column(notice, pictures, shown.status, sizing_mode="stretch_both")
+    page = pn.Column(_header(explorer), pn.Row(sidebar, main, sizing_mode="stretch_both"),
                      sizing_mode="stretch_both", styles={"height": "100vh"})
     page.explorer = explorer  # for tests and benchmarks that drive the page
     serving.attach(explorer, page, on_refused=_guard(explorer, widgets))

@@ -12,8 +12,8 @@ Values reach the server in two layers. A value of the right type but out of rang
 1e9, nan) reaches the widget's parameters, which refuse it: ``page.py`` then has the
 explorer say why, in the words of :meth:`Scene.check`. A value of the wrong type (a
 string for a number) is refused earlier, by Bokeh's typed model properties, while the
-patch is applied; :func:`install_patch_guard` catches that refusal, hands the value to
-the session's refusal handler for the same message, and the session goes on.
+patch is applied; ``panel_workarounds.install_patch_guard`` catches that refusal, hands
+the value to the session's refusal handler for the same message, and the session goes on.
 """
 
 from __future__ import annotations
@@ -25,17 +25,16 @@ import logging
 import sys
 import weakref
 from collections.abc import Callable
-from functools import wraps
 from typing import Any
 
 import panel as pn
-from background import EnsembleRunner
 from bokeh.document import Document
 from bokeh.model import Model
-from bokeh.server.session import ServerSession
 from panel.io.state import set_curdoc
-from panel.links import Callback
 from tornado.ioloop import IOLoop
+
+from .background import JobRunner
+from .panel_workarounds import forget_links, on_refused_patch
 
 log = logging.getLogger("granpack.serving")
 if not log.handlers:  # ``panel serve`` configures only Bokeh's own logger
@@ -49,10 +48,6 @@ if not log.handlers:  # ``panel serve`` configures only Bokeh's own logger
 COUNT_AFTER = 0.5
 #: Explorers of sessions not yet destroyed (weak: a destroyed one must be collectable).
 _alive: weakref.WeakSet = weakref.WeakSet()
-#: Per document: what to do with a value Bokeh refused, (model, attribute, value).
-_refusers: weakref.WeakKeyDictionary[Document, Callable[[Model, str, object], None]] = (
-    weakref.WeakKeyDictionary()
-)
 
 
 def _libc_trim() -> Callable[[int], int] | None:
@@ -102,19 +97,6 @@ def schedule_on(doc: Document) -> Callable[[Callable[[], None]], None]:
     return schedule
 
 
-def forget_links(page: pn.viewable.Viewable) -> None:
-    """Take the widgets of ``page`` out of Panel's registry of JS callbacks.
-
-    Panel 1.9 keeps the source of every ``jscallback`` in a class-wide weak-key registry
-    whose values hold the callback's arguments; an editable slider's number box is such
-    a source, with its own slider as argument, which holds the box again through its
-    watchers. The key then never dies, nor anything the watchers hold: the explorer,
-    its views and their data. Dropping the page's entries breaks that chain.
-    """
-    for widget in page.select(pn.widgets.Widget):
-        Callback.registry.pop(widget, None)
-
-
 def attach(explorer: Any, page: pn.viewable.Viewable | None = None,
            on_refused: Callable[[Model, str, object], None] | None = None,
            doc: Document | None = None) -> None:
@@ -128,10 +110,10 @@ def attach(explorer: Any, page: pn.viewable.Viewable | None = None,
     doc = doc if doc is not None else session_document()
     if doc is None:
         return
-    explorer.runner = EnsembleRunner(schedule_on(doc))
+    explorer.runner = JobRunner(schedule_on(doc))
     _alive.add(explorer)
     if on_refused is not None:
-        _refusers[doc] = on_refused
+        on_refused_patch(doc, on_refused)
     explorer_ref, doc_ref = weakref.ref(explorer), weakref.ref(doc)
     page_ref = weakref.ref(page) if page is not None else lambda: None
 
@@ -140,7 +122,7 @@ def attach(explorer: Any, page: pn.viewable.Viewable | None = None,
         if held is not None:
             held.release()
         if gone is not None:  # the handler holds the explorer, which holds the document
-            _refusers.pop(gone, None)
+            on_refused_patch(gone, None)
         if shown is not None:
             forget_links(shown)
         del held, gone, shown
@@ -153,43 +135,6 @@ def attach(explorer: Any, page: pn.viewable.Viewable | None = None,
     doc.on_session_destroyed(destroyed)
     log.info("granpack: session %s opened; %d explorer(s) alive",
              doc.session_context.id, len(_alive))
-
-
-def _refused_patch(doc: Document, content: dict[str, Any]) -> None:
-    handler = _refusers.get(doc)
-    if handler is None:
-        return
-    for event in content.get("events", ()):
-        if event.get("kind") != "ModelChanged":
-            continue
-        model = doc.get_model_by_id(event.get("model", {}).get("id", ""))
-        if model is not None:
-            handler(model, event.get("attr", ""), event.get("new"))
-
-
-def install_patch_guard() -> None:
-    """Route values that Bokeh's typed properties refuse to the session's handler.
-
-    Bokeh logs such a patch and answers the browser with an error, but nobody tells
-    the person at the screen, and the browser's widget keeps the refused value. The
-    guard, once per process, hands each refused change to the session's handler on
-    the document's thread, which puts the widget back and says why.
-    """
-    original = ServerSession._handle_patch
-    if getattr(original, "granpack_guard", False):
-        return
-
-    @wraps(original)
-    async def guarded(self: ServerSession, message: Any, connection: Any) -> Any:
-        try:
-            return await original(self, message, connection)
-        except (TypeError, ValueError):
-            doc, content = self.document, message.content
-            doc.add_next_tick_callback(lambda: _refused_patch(doc, content))
-            raise  # Bokeh still logs it and answers the browser with an error
-
-    guarded.granpack_guard = True  # type: ignore[attr-defined]
-    ServerSession._handle_patch = guarded  # type: ignore[method-assign]
 
 
 def resend(model: Model, attr: str) -> None:

@@ -1,11 +1,12 @@
 """Slider-to-painted latency of the explorer in Chromium, next to the plain way.
 
-Serves the explorer (``app/``, at /app) and the same page drawn the plain way
-(``app/plain.py``, at /plain: new HoloViews objects on every redraw) on a free localhost
-port, opens each scene in Debian's Chromium through Playwright, and presses the arrow
-keys on the phi slider. Each press is timed from the key press to two animation frames
-after the last document change it caused; the script prints the median and the 95th
-percentile per scene and page, and the speed-up of the explorer over the plain way.
+Serves the explorer (at /app) and the same page drawn the plain way (at /plain: new
+HoloViews objects on every redraw) from one server on a free localhost port
+(``python -m app.plain``), opens each scene in Debian's Chromium through Playwright,
+and presses the arrow keys on the phi slider. Each press is timed from the key press to
+two animation frames after the last document change it caused; the script prints the
+median and the 95th percentile per scene and page, and the speed-up of the explorer
+over the plain way.
 
     python benchmarks/latency.py [--presses N] [--scenes default,20x200,50x1000]
 
@@ -83,11 +84,10 @@ def free_port() -> int:
 
 
 def serve(port: int) -> subprocess.Popen:
-    """``panel serve`` of the explorer and the plain page, ready to answer."""
+    """The explorer and the plain page served side by side, ready to answer."""
     log = tempfile.TemporaryFile()  # a pipe nobody reads would fill up and stall it
     server = subprocess.Popen(
-        [sys.executable, "-m", "panel", "serve", "app", "app/plain.py", "--port", str(port),
-         "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}"],
+        [sys.executable, "-m", "app.plain", "--port", str(port), "--address", "127.0.0.1"],
         cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
     )
     deadline = time.monotonic() + 60

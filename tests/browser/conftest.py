@@ -36,11 +36,10 @@ def free_port() -> int:
 
 
 @pytest.fixture(scope="session")
-def server() -> Iterator[str]:
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """``panel serve app`` on a free port; yields the page's URL."""
     port = free_port()
-    log = (ROOT / ".pytest_cache").resolve()
-    log.mkdir(exist_ok=True)
+    log = tmp_path_factory.mktemp("browser")
     with open(log / "panel-serve.log", "wb") as out:
         process = subprocess.Popen(
             [sys.executable, "-m", "panel", "serve", "app", "--port", str(port),

@@ -1,15 +1,13 @@
 """The explorer in a real Chromium: it draws, it follows the controls, it refuses well.
 
 Run by CI like every other test (``bash scripts/test``); it needs Debian's chromium.
-The screenshots it takes are the README's (``assets/explorer.png``) and one of a refused
-value (``assets/explorer-refused.png``).
+Its screenshots go to the test's temporary folder; the README's pictures are made on
+purpose by ``scripts/screenshots.py``.
 """
 
 from __future__ import annotations
 
 import math
-import sys
-from pathlib import Path
 from urllib.parse import parse_qs, urlparse
 
 import numpy as np
@@ -17,18 +15,8 @@ import pytest
 from playwright.sync_api import expect
 
 import granpack
+from app.scene import Scene
 
-ROOT = Path(__file__).resolve().parents[2]
-APP = ROOT / "app"
-# The app's modules import each other by name, as `panel serve app` runs them: app/ goes
-# first on the path, and modules of the same names imported from elsewhere are dropped.
-sys.path.insert(0, str(APP))
-for _name in ("adapters", "explorer", "page", "plain", "views"):
-    if _name in sys.modules and Path(sys.modules[_name].__file__).parent != APP:
-        del sys.modules[_name]
-from explorer import Scene  # noqa: E402
-
-ASSETS = ROOT / "assets"
 # What the browser holds: the data behind the plots and the status bar's text.
 STATUS = "Bokeh.documents[0].get_model_by_name('status').data"
 DATA = """(name) => {
@@ -95,7 +83,7 @@ def test_the_page_draws_every_particle_and_contact(open_page):
 
 
 @pytest.mark.browser
-def test_a_preset_shows_its_figure_and_the_screenshot(open_page):
+def test_a_preset_shows_its_figure_and_the_screenshot(open_page, tmp_path):
     page = open_page()
     before = redraws(page)
     page.locator(".preset-fig3c button").click()
@@ -104,7 +92,9 @@ def test_a_preset_shows_its_figure_and_the_screenshot(open_page):
     assert len(page.evaluate(DATA, "loads")["x"]) == 2  # the two central grains of m = 10
     page.mouse.move(5, 890)  # no tooltip on the picture
     page.wait_for_timeout(500)
-    page.screenshot(path=str(ASSETS / "explorer.png"))
+    shot = tmp_path / "explorer.png"
+    page.screenshot(path=str(shot))
+    assert shot.stat().st_size > 10_000
 
 
 @pytest.mark.browser
@@ -127,7 +117,7 @@ def test_the_phi_slider_redraws_the_base_pressure_curve_live(open_page):
 
 
 @pytest.mark.browser
-def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page):
+def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page, tmp_path):
     page = open_page()
     forces = page.evaluate(DATA, "contacts")["force"]
     status = page.evaluate(f"() => {STATUS}.text[0]")
@@ -145,7 +135,9 @@ def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page):
     assert page.evaluate(DATA, "contacts")["force"] == forces
     assert page.evaluate(f"() => {STATUS}.text[0]") == status
     page.mouse.move(5, 890)
-    page.screenshot(path=str(ASSETS / "explorer-refused.png"))
+    shot = tmp_path / "explorer-refused.png"
+    page.screenshot(path=str(shot))
+    assert shot.stat().st_size > 10_000
 
 
 @pytest.mark.browser

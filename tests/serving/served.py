@@ -20,8 +20,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 APP = ROOT / "app"
-if str(APP) not in sys.path:  # the app's modules import each other by name, as served
-    sys.path.insert(0, str(APP))
 
 #: ms: how long a closed tab's session lives, and how often the server looks.
 TEST_SESSION_LIFETIME, TEST_CHECK_EVERY = 2000, 500

@@ -4,16 +4,20 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import background
 import numpy as np
 import pytest
-from background import EnsembleCurve, EnsembleRunner, chunk_size
-from explorer import MAX_ENSEMBLE_LAYERS, Explorer, top_load
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from served import FIND, SEND, STATUS, open_explorer, wait_for_scene
 
+from app import solve
+from app.background import JobRunner
+from app.explorer import Explorer
+from app.scene import MAX_ENSEMBLE_LAYERS
+from app.solution import EnsembleCurve
+from app.solve import chunk_size, ensemble_job
 from granpack import Column2D, solve_ensemble
+from granpack.loads import top_load
 
 
 class Manual:
@@ -38,9 +42,9 @@ class Manual:
 @pytest.fixture
 def small_chunks(monkeypatch: pytest.MonkeyPatch) -> None:
     """One packing per chunk and every partial result shown."""
-    monkeypatch.setattr(background, "CHUNK_ROW", 1)
-    monkeypatch.setattr(background, "CHUNK_CONTACTS", 1)
-    monkeypatch.setattr(background, "SHOW_EVERY", 0.0)
+    monkeypatch.setattr(solve, "CHUNK_ROW", 1)
+    monkeypatch.setattr(solve, "CHUNK_CONTACTS", 1)
+    monkeypatch.setattr(solve, "SHOW_EVERY", 0.0)
 
 
 @settings(max_examples=15, deadline=None)
@@ -51,11 +55,11 @@ def test_the_chunks_together_are_the_ensemble_solved_at_once(m, layers, K, seed,
     column = Column2D(m, layers, 15.0, 15.0, spread=spread, seed=seed)
     top = 0.0 if load == "none" else 3.0
     got: list[EnsembleCurve] = []
-    runner = EnsembleRunner()
+    runner = JobRunner()
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(background, "CHUNK_ROW", 1)
-        mp.setattr(background, "CHUNK_CONTACTS", max(1, layers * 2 * m * K // 4))
-        runner.start(column, K, load, top, got.append, pytest.fail)
+        mp.setattr(solve, "CHUNK_ROW", 1)
+        mp.setattr(solve, "CHUNK_CONTACTS", max(1, layers * 2 * m * K // 4))
+        runner.start(ensemble_job(column, K, load, top), got.append, pytest.fail)
     whole = solve_ensemble(column, K, load, top)
     final = got[-1]
     assert final.complete and final.done == K
@@ -69,14 +73,14 @@ def test_the_chunks_together_are_the_ensemble_solved_at_once(m, layers, K, seed,
 
 def test_a_chunk_holds_enough_packings_to_amortise_a_row():
     column = Column2D(10, 60, 15.0, 15.0)
-    assert chunk_size(column) * column.contacts_per_row >= background.CHUNK_ROW
+    assert chunk_size(column) * column.contacts_per_row >= solve.CHUNK_ROW
     deep = Column2D(200, 1000, 15.0, 15.0)
-    assert chunk_size(deep) * deep.layers * deep.contacts_per_row >= background.CHUNK_CONTACTS
+    assert chunk_size(deep) * deep.layers * deep.contacts_per_row >= solve.CHUNK_CONTACTS
 
 
 def test_a_newer_request_drops_the_older_between_chunks(small_chunks):
     manual = Manual()
-    runner = EnsembleRunner(lambda callback: callback(), executor=manual)
+    runner = JobRunner(lambda callback: callback(), executor=manual)
     column = Column2D(4, 20, 15.0, 15.0, spread=0.1, seed=3)
     old: list[EnsembleCurve] = []
     new: list[EnsembleCurve] = []
@@ -84,28 +88,28 @@ def test_a_newer_request_drops_the_older_between_chunks(small_chunks):
     def moved_on(curve: EnsembleCurve) -> None:
         old.append(curve)
         if len(old) == 2:  # a slider moves while the old ensemble is being solved
-            runner.start(column, 7, "none", 0.0, new.append, pytest.fail)
+            runner.start(ensemble_job(column, 7, "none", 0.0), new.append, pytest.fail)
 
-    runner.start(column, 50, "none", 0.0, moved_on, pytest.fail)
+    runner.start(ensemble_job(column, 50, "none", 0.0), moved_on, pytest.fail)
     manual.jobs.pop(0)()  # the old job sees the newer request before its third chunk
     assert [c.done for c in old] == [1, 2]
-    assert runner.chunks == 2
+    assert runner.steps == 2
     assert len(manual.jobs) == 1  # the newer job did not wait for the old one to finish
     manual.jobs.pop(0)()
     assert new[-1].complete and new[-1].total == 7
-    assert runner.chunks == 2 + 7
+    assert runner.steps == 2 + 7
 
 
 def test_a_stale_result_on_its_way_is_dropped(small_chunks):
     manual = Manual()
-    runner = EnsembleRunner(manual.schedule, executor=manual)
+    runner = JobRunner(manual.schedule, executor=manual)
     column = Column2D(3, 10, 15.0, 15.0, spread=0.1, seed=5)
     old: list[EnsembleCurve] = []
     new: list[EnsembleCurve] = []
-    runner.start(column, 4, "none", 0.0, old.append, pytest.fail)
+    runner.start(ensemble_job(column, 4, "none", 0.0), old.append, pytest.fail)
     manual.jobs.pop(0)()  # the worker finished; its four results wait for the doc thread
     assert len(manual.callbacks) == 4
-    runner.start(column, 2, "none", 0.0, new.append, pytest.fail)
+    runner.start(ensemble_job(column, 2, "none", 0.0), new.append, pytest.fail)
     manual.flush()
     assert old == []  # arrived after the newer request: dropped
     manual.jobs.pop(0)()
@@ -117,27 +121,27 @@ def test_the_ensemble_is_computed_only_while_its_view_is_on():
     explorer = Explorer()
     explorer.request("layers", 80)
     explorer.request("phi", 12.0)
-    assert explorer.runner.chunks == 0
+    band = explorer.views.basecurve.band
+    assert explorer.runner.steps == 0
     assert "ensemble" not in explorer.status
-    assert len(explorer.curve.band.data["x"]) == 0
+    assert len(band.data["x"]) == 0
 
     assert explorer.request("ensemble", True)
-    assert explorer.runner.chunks > 0
+    assert explorer.runner.steps > 0
     assert explorer.progress == 100
     column = Column2D(10, 80, 12.0, 15.0, spread=0.05, seed=1)
-    whole = solve_ensemble(column, explorer.view.packings)
-    np.testing.assert_allclose(explorer.curve.band.data["mean"], whole.mean_pressure,
-                               rtol=1e-6)
-    assert f"ensemble of {explorer.view.packings} packings" in explorer.status
+    whole = solve_ensemble(column, explorer.settings.packings)
+    np.testing.assert_allclose(band.data["mean"], whole.mean_pressure, rtol=1e-6)
+    assert f"ensemble of {explorer.settings.packings} packings" in explorer.status
 
     assert explorer.request("layers", 90)  # the scene moves: a new ensemble
-    assert len(explorer.curve.band.data["x"]) == 90
+    assert len(band.data["x"]) == 90
 
     assert explorer.request("ensemble", False)
-    chunks = explorer.runner.chunks
+    steps = explorer.runner.steps
     explorer.request("layers", 100)
-    assert explorer.runner.chunks == chunks
-    assert len(explorer.curve.band.data["x"]) == 0
+    assert explorer.runner.steps == steps
+    assert len(band.data["x"]) == 0
     assert "ensemble" not in explorer.status
 
 
@@ -155,15 +159,20 @@ def test_an_ensemble_past_the_room_caps_is_refused_not_started():
     explorer.request("ensemble", True)
     assert explorer.message.startswith("Ensemble refused:")
     assert f"{MAX_ENSEMBLE_LAYERS:,} layers" in explorer.message
-    assert explorer.runner.chunks == 0
+    assert explorer.runner.steps == 0
 
 
-def test_release_lets_go_of_the_arrays():
+def test_a_refusal_of_the_model_midway_is_named_and_the_band_cleared():
+    def job():
+        yield EnsembleCurve(1, 3, np.ones(60), np.ones(60), np.ones(60), 0.0, 0)
+        raise ValueError("packing 1 of the ensemble (seed 2): phi must stay below theta + eps")
+
     explorer = Explorer()
-    explorer.request("ensemble", True)
-    explorer.release()
-    assert explorer.picture is None and explorer.ensemble is None
-    assert explorer._solved is None and explorer._columns == {}
+    explorer.solver.ensemble = lambda values, K: job()  # type: ignore[method-assign]
+    assert explorer.request("ensemble", True)
+    assert explorer.message.startswith("Ensemble refused: packing 1 of the ensemble")
+    assert explorer.solution.ensemble is None
+    assert len(explorer.views.basecurve.band.data["x"]) == 0
 
 
 @pytest.mark.browser

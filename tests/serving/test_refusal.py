@@ -11,15 +11,6 @@ from __future__ import annotations
 import math
 
 import pytest
-from explorer import (
-    MAX_DRAWN_CONTACTS,
-    MAX_PACKINGS,
-    MAX_SCENE_LAYERS,
-    MAX_SCENE_M,
-    EnsembleView,
-    Explorer,
-    Scene,
-)
 from served import (
     FIND,
     GET,
@@ -28,6 +19,16 @@ from served import (
     open_explorer,
     scene,
     wait_for_scene,
+)
+
+from app.explorer import Explorer
+from app.scene import (
+    MAX_DRAWN_CONTACTS,
+    MAX_ROOM_PACKINGS,
+    MAX_SCENE_LAYERS,
+    MAX_SCENE_M,
+    EnsembleSettings,
+    Scene,
 )
 
 #: The browser's control holds the kept value again.
@@ -84,10 +85,10 @@ def test_the_scene_refuses_out_of_range_values_itself(name, value):
         Scene.check(name, value)
 
 
-@pytest.mark.parametrize("value", [1, MAX_PACKINGS + 1, 10**9])
-def test_the_ensemble_view_refuses_out_of_range_packings(value):
+@pytest.mark.parametrize("value", [1, MAX_ROOM_PACKINGS + 1, 10**9])
+def test_the_ensemble_settings_refuse_out_of_range_packings(value):
     with pytest.raises(ValueError, match="packings"):
-        EnsembleView(packings=value)
+        EnsembleSettings(packings=value)
 
 
 @pytest.mark.parametrize(("name", "value", "says"), [

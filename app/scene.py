@@ -1,0 +1,393 @@
+"""What a person can ask the explorer for: the scene, its bounds, links and presets.
+
+A :class:`Scene` is a bounded parameter object: each bound is granpack's own, capped
+for a served room, and lives on the parameter, so a value is refused wherever it comes
+from (a slider, a link, a value sent straight over the websocket) with a message that
+names the parameter and its range. This module computes no physics: whether the model
+accepts a whole scene is asked of a ``refusal`` function (``solve.refusal``).
+
+Load magnitude is counted in grain weights (``granpack.loads.top_load``): "uniform"
+puts ``magnitude`` grain weights on each of the m top grains, "point" on the central one.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+import param
+import yaml
+
+from granpack import geometry, loads
+
+#: The model's angles lie in [0, 90) degrees; sliders stop one step short of 90.
+RIGHT_ANGLE = 90.0
+ANGLE_STEP = 0.5
+#: Caps for a served room, far inside the model's own limits (m <= 1e5, layers <= 1e7):
+#: 1000 grains per layer is already past what the 420 px map can show, and a column
+#: saturates within a few hundred layers, so 1e5 layers is far past it.
+MAX_SCENE_M = 1000
+MAX_SCENE_LAYERS = 100_000
+#: The explorer solves and draws at most this many contacts (layers x 2m), so that a
+#: redraw stays within about a second and one picture holds at most about 30 MB.
+MAX_DRAWN_CONTACTS = 1_000_000
+#: A million grain weights on each top grain: far beyond any load worth drawing, and
+#: inside the model's 1e12 N for every column the explorer draws.
+MAX_MAGNITUDE = 1e6
+#: Column2D's own bound on the seed of its radius draw.
+MAX_SEED = 2**63 - 1
+#: Containers up to 1000 mean grain radii (granpack's own bound on R / r_a); the
+#: experiments span about 7 to 35.
+MAX_R_RATIO = 1000.0
+#: The ensemble for a served room: at most this many packings (granpack takes 1e6), of
+#: a column at most MAX_ENSEMBLE_LAYERS deep (its sweep costs about 0.2 ms a row whatever
+#: K, so one chunk of packings takes at most about a second and a superseded ensemble
+#: stops within it); at most MAX_ENSEMBLE_CONTACTS contact forces (about 2 s of one
+#: worker at 1e8 a second) and MAX_ENSEMBLE_ENTRIES curve entries K x layers (16 MB).
+MAX_ROOM_PACKINGS = 1000
+MAX_ENSEMBLE_LAYERS = 5000
+MAX_ENSEMBLE_CONTACTS = 200_000_000
+MAX_ENSEMBLE_ENTRIES = 2_000_000
+PRESETS_FILE = Path(__file__).with_name("presets.yml")
+
+#: Why the model (or the explorer's own drawing cap) refuses a scene, or None.
+Refusal = Callable[[Mapping[str, Any]], "str | None"]
+
+
+def fmt(value: Any) -> str:
+    """A parameter value as a message shows it: 15.5, 1e+06, uniform."""
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+class Bounded(param.Parameterized):
+    """Parameters refused outside their bounds with a message naming the valid range."""
+
+    #: Units of parameters, for messages: "[0, 90) degrees".
+    units: ClassVar[dict[str, str]] = {}
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """The parameter names, without param's own ``name``."""
+        return tuple(p for p in cls.param if p != "name")
+
+    @classmethod
+    def describe(cls, name: str) -> str:
+        """The valid range of a parameter, as a person reads it: ``[0, 90) degrees``."""
+        p = cls.param[name]
+        if isinstance(p, param.Selector):
+            return "one of " + ", ".join(map(str, p.objects))
+        if isinstance(p, param.Boolean):
+            return "true or false"
+        lo, hi = p.bounds
+        inc_lo, inc_hi = p.inclusive_bounds
+        text = f"{'[' if inc_lo else '('}{lo:g}, {'∞' if hi is None else f'{hi:g}'}" \
+            f"{']' if inc_hi and hi is not None else ')'}"
+        unit = cls.units.get(name)
+        return f"{text} {unit}" if unit else text
+
+    @classmethod
+    def check(cls, name: str, value: object) -> Any:
+        """Return ``value`` if parameter ``name`` can take it, else raise naming its range."""
+        if name not in cls.names():
+            raise KeyError(f"no {cls.__name__} parameter {name!r}")
+        p = cls.param[name]
+        if isinstance(p, param.Selector):
+            if value not in p.objects:
+                raise ValueError(f"{name} must be {cls.describe(name)}; got {value!r}")
+            return value
+        if isinstance(p, param.Boolean):
+            if not isinstance(value, bool | np.bool_):
+                raise TypeError(f"{name} must be true or false; got {value!r}")
+            return bool(value)
+        integral = isinstance(p, param.Integer)
+        if not integral and isinstance(value, numbers.Real) and not isinstance(value, bool):
+            # A slider sends 15.499999999999998 for 15.5: keep nine decimals.
+            value = round(float(value), 9) if math.isfinite(value) else value
+        kind = numbers.Integral if integral else numbers.Real
+        if isinstance(value, bool | np.bool_) or not isinstance(value, kind):
+            raise TypeError(f"{name} must be a {'whole' if integral else 'real'} number in "
+                            f"{cls.describe(name)}; got {value!r}")
+        if not integral and not math.isfinite(value):
+            raise ValueError(f"{name} must be a finite number in {cls.describe(name)}; "
+                             f"got {value}")
+        lo, hi = p.bounds
+        inc_lo, inc_hi = p.inclusive_bounds
+        if (lo is not None and (value < lo or (value == lo and not inc_lo))) or (
+            hi is not None and (value > hi or (value == hi and not inc_hi))
+        ):
+            raise ValueError(f"{name} must lie in {cls.describe(name)}; got {value:g}")
+        return int(value) if integral else float(value)
+
+    def values(self) -> dict[str, Any]:
+        """The parameters as a plain dict, name -> value."""
+        return {name: getattr(self, name) for name in self.names()}
+
+
+class Scene(Bounded):
+    """Everything a person sets in the explorer; the bounds are granpack's own, capped
+    for a served room (see MAX_SCENE_M)."""
+
+    units: ClassVar[dict[str, str]] = {"phi": "degrees", "eps": "degrees",
+                                       "magnitude": "grain weights"}
+    #: The parameters that are ``granpack.Column2D`` keywords of the same name.
+    column_inputs: ClassVar[tuple[str, ...]] = ("m", "layers", "phi", "eps", "spread", "seed")
+    #: Numbers that name something rather than measure it: a link's nearest valid
+    #: scene never moves them (seed 7 is no nearer to seed 8 than seed 1000 is).
+    discrete: ClassVar[tuple[str, ...]] = ("seed",)
+
+    phi = param.Number(
+        15.0, bounds=(0.0, RIGHT_ANGLE), inclusive_bounds=(True, False),
+        softbounds=(0.0, RIGHT_ANGLE - ANGLE_STEP), step=ANGLE_STEP,
+        label="Wall friction φ (°)",
+        doc="Friction angle between grains and wall, degrees. The wall pushes a border "
+            "grain at φ above the horizontal (eq. 4); φ must stay below θ + ε.",
+    )
+    eps = param.Number(
+        15.0, bounds=(0.0, RIGHT_ANGLE), inclusive_bounds=(True, False),
+        softbounds=(0.0, RIGHT_ANGLE - ANGLE_STEP), step=ANGLE_STEP,
+        label="Internal friction ε (°)",
+        doc="Friction angle between grains, degrees: every contact force leans ε off "
+            "the line of centres (eq. 6). θ + ε must stay below 90° (θ = 60° for equal "
+            "grains, so ε < 30°).",
+    )
+    m = param.Integer(
+        10, bounds=(1, MAX_SCENE_M), softbounds=(1, 60), label="Grains per layer m",
+        doc="Grains in the narrow layers; the wide layers, which touch the walls, hold m + 1.",
+    )
+    layers = param.Integer(
+        60, bounds=(1, MAX_SCENE_LAYERS), softbounds=(1, 1000), label="Layers",
+        doc="Number of layers in the column, counted from the top.",
+    )
+    load = param.Selector(
+        objects=list(loads.LOADS), default="none", label="Load on top",
+        doc="none; uniform (every top grain loaded); point (the central top grain).",
+    )
+    magnitude = param.Number(
+        100.0, bounds=(0.0, MAX_MAGNITUDE), softbounds=(0.0, 1000.0), step=1.0,
+        label="Load (grain weights)",
+        doc="Load on each loaded top grain, counted in weights of one top grain: "
+            "100 puts 100 grains' weight on it.",
+    )
+    spread = param.Number(
+        0.05, bounds=(0.0, geometry.MAX_SPREAD), step=0.01, label="Radius spread",
+        doc="Layer radii are r_m (1 − spread · u), u uniform in [0, 1), one draw per "
+            "layer; 0 gives equal grains.",
+    )
+    seed = param.Integer(
+        1, bounds=(0, MAX_SEED), softbounds=(0, 100), label="Seed",
+        doc="Seed of the radius draw: the same seed gives the same column.",
+    )
+    r_ratio = param.Number(
+        20.0, bounds=(1.0, MAX_R_RATIO), inclusive_bounds=(False, True), softbounds=(2.0, 40.0),
+        step=0.5, label="3-D: R / r_a",
+        doc="Container radius over mean grain radius for the 3-D model (Fig. 7). "
+            "It needs (R − r_a) / r_m ≥ √3 (eq. 18).",
+    )
+    compare = param.Selector(
+        objects=["none", "loads", "widths"], default="none", label="Compare base curves",
+        doc="loads: the same column under 0, ¼, ½ and ¾ of the load; widths: the same "
+            "scene with ½ m and ¾ m grains per layer.",
+    )
+
+    @classmethod
+    def continuous(cls) -> tuple[str, ...]:
+        """The numbers a link's nearest valid scene may move towards a valid value."""
+        return tuple(n for n in cls.names() if n not in cls.discrete
+                     and isinstance(cls.param[n], param.Number))
+
+    @classmethod
+    def nearest(cls, name: str, value: float) -> float:
+        """The value in the range of ``name`` nearest to ``value`` (one step inside an
+        open bound)."""
+        p = cls.param[name]
+        lo, hi = p.bounds
+        inc_lo, inc_hi = p.inclusive_bounds
+        step = p.step if p.step is not None else 1
+        if lo is not None and (value < lo or (value == lo and not inc_lo)):
+            value = lo if inc_lo else lo + step
+        if hi is not None and (value > hi or (value == hi and not inc_hi)):
+            value = hi if inc_hi else hi - step
+        return int(value) if isinstance(p, param.Integer) else float(value)
+
+    @classmethod
+    def parse(cls, name: str, text: str) -> Any:
+        """Read parameter ``name`` from the text of a link; raise ValueError if unreadable."""
+        p = cls.param[name]
+        if isinstance(p, param.Selector):
+            return text.strip().strip('"')
+        number = float(text)
+        if isinstance(p, param.Integer):
+            if not number.is_integer():
+                raise ValueError(f"{name} must be a whole number; got {text!r}")
+            return int(number)
+        return number
+
+    @staticmethod
+    def query_of(values: Mapping[str, Any]) -> dict[str, str]:
+        """Scene values as URL query values."""
+        return {name: fmt(v) for name, v in values.items()}
+
+    def to_query(self) -> dict[str, str]:
+        """The scene as URL query values."""
+        return self.query_of(self.values())
+
+
+class EnsembleSettings(Bounded):
+    """Whether the base-pressure plot shows the ensemble of K packings (fidelity level 4)."""
+
+    ensemble = param.Boolean(
+        False, label="Ensemble of K packings",
+        doc="Draw the mean base curve and the 5-95 % band of K packings (seeds seed to "
+            "seed + K − 1) on the base-pressure plot. Computed only while on.",
+    )
+    packings = param.Integer(
+        200, bounds=(2, MAX_ROOM_PACKINGS), softbounds=(2, MAX_ROOM_PACKINGS),
+        label="Packings K",
+        doc="Number of packings in the ensemble, each drawn with a seed of its own.",
+    )
+
+
+def check_drawable(values: Mapping[str, Any]) -> None:
+    """Refuse a scene of more than MAX_DRAWN_CONTACTS contacts, naming the cap."""
+    contacts = values["layers"] * 2 * values["m"]
+    if contacts > MAX_DRAWN_CONTACTS:
+        raise ValueError(
+            f"layers × 2m must be at most {MAX_DRAWN_CONTACTS:,} contacts for the explorer "
+            f"to draw; got {values['layers']:,} × 2 × {values['m']:,} = {contacts:,}"
+        )
+
+
+def check_ensemble(values: Mapping[str, Any], K: int) -> None:
+    """Refuse an ensemble too large for a served room (MAX_ENSEMBLE_LAYERS,
+    MAX_ENSEMBLE_CONTACTS and MAX_ENSEMBLE_ENTRIES), naming the cap."""
+    layers, row = values["layers"], 2 * values["m"]
+    if layers > MAX_ENSEMBLE_LAYERS:
+        raise ValueError(f"the ensemble is drawn for columns of at most "
+                         f"{MAX_ENSEMBLE_LAYERS:,} layers; this one has {layers:,}")
+    contacts = K * layers * row
+    if contacts > MAX_ENSEMBLE_CONTACTS:
+        raise ValueError(
+            f"K × layers × 2m must be at most {MAX_ENSEMBLE_CONTACTS:,} contact forces; "
+            f"got {K:,} × {layers:,} × {row:,} = {contacts:,}"
+        )
+    if K * layers > MAX_ENSEMBLE_ENTRIES:
+        raise ValueError(
+            f"K × layers must be at most {MAX_ENSEMBLE_ENTRIES:,} curve entries; "
+            f"got {K:,} × {layers:,} = {K * layers:,}"
+        )
+
+
+def load_presets(path: Path = PRESETS_FILE) -> dict[str, dict[str, Any]]:
+    """The paper's figures as scenes: key -> {label, title, scene}; every scene is checked."""
+    with path.open(encoding="utf-8") as fh:
+        presets = yaml.safe_load(fh)
+    for key, preset in presets.items():
+        for name, value in preset["scene"].items():
+            try:
+                Scene.check(name, value)
+            except (KeyError, TypeError, ValueError) as exc:
+                raise ValueError(f"{path.name}, preset {key}: {exc}") from exc
+    return presets
+
+
+# -- a link: the scene it asks for, made valid ---------------------------------------------
+
+def nearest_valid(target: dict[str, Any], good: dict[str, Any],
+                  refusal: Refusal) -> tuple[dict[str, Any], str]:
+    """The scene ``refusal`` accepts that lies nearest ``target`` on the way from ``good``.
+
+    If putting back one parameter alone makes ``target`` valid, only that one moves,
+    from its value in ``target`` towards its value in ``good`` (a valid scene), and the
+    one that moves least is taken. Otherwise every continuous parameter moves together
+    on the straight line from ``good`` to ``target``. Either way the last valid point,
+    kept on each parameter's step grid, is returned with the reason ``target`` was
+    refused ("" if it was not).
+    """
+    reason = refusal(target)
+    if reason is None:
+        return dict(target), ""
+    moving = [n for n in Scene.continuous() if target[n] != good[n]]
+    best: tuple[float, dict[str, Any]] | None = None
+    for name in moving:
+        if refusal({**target, name: good[name]}) is None:
+            t, scene = _last_valid(target, good, [name], refusal)
+            if best is None or t > best[0]:
+                best = (t, scene)
+    if best is not None:
+        return best[1], reason
+    if refusal(_towards(target, good, moving, 0.0)) is not None:
+        return dict(good), reason
+    return _last_valid(target, good, moving, refusal)[1], reason
+
+
+def _towards(target: dict[str, Any], good: dict[str, Any], moving: list[str],
+             t: float) -> dict[str, Any]:
+    """``target`` with the ``moving`` parameters a share ``t`` of the way from ``good``."""
+    out = dict(target)
+    for name in moving:
+        step = Scene.param[name].step or 1
+        # Whole steps from the good value, rounded towards it: the path stays valid.
+        steps = math.trunc(t * (target[name] - good[name]) / step)
+        value = good[name] + steps * step
+        out[name] = int(value) if isinstance(Scene.param[name], param.Integer) else value
+    return out
+
+
+def _last_valid(target: dict[str, Any], good: dict[str, Any], moving: list[str],
+                refusal: Refusal) -> tuple[float, dict[str, Any]]:
+    # Bisection: refused at t = 1 (target), accepted at t = 0.
+    lo, hi = 0.0, 1.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if refusal(_towards(target, good, moving, mid)) is None:
+            lo = mid
+        else:
+            hi = mid
+    return lo, _towards(target, good, moving, lo)
+
+
+def scene_from_query(query: Mapping[str, str], refusal: Refusal) -> tuple[Scene, str]:
+    """The scene a link asks for, made valid: values out of range go to the nearest one
+    in range, a combination ``refusal`` refuses to the nearest one it accepts. Returns
+    the scene and a note saying what was changed ("" if nothing)."""
+    good = Scene().values()
+    target = dict(good)
+    notes = []
+    for name, text in query.items():
+        if name not in good:
+            continue
+        try:
+            target[name] = Scene.check(name, Scene.parse(name, text))
+        except (TypeError, ValueError):
+            choice = isinstance(Scene.param[name], param.Selector)
+            if choice or not _is_number(text):
+                kind = "" if choice else "a number in "
+                notes.append(f"{name} = {text} is not {kind}{Scene.describe(name)}; "
+                             f"kept {fmt(good[name])}")
+                continue
+            target[name] = Scene.nearest(name, Scene.parse(name, _whole(name, text)))
+            notes.append(f"{name} = {text} lies outside {Scene.describe(name)}; "
+                         f"took {fmt(target[name])}")
+    values, reason = nearest_valid(target, good, refusal)
+    if reason:
+        moved = ", ".join(f"{n} = {fmt(values[n])}" for n in values if values[n] != target[n])
+        notes.append(f"the model refuses this scene ({reason}); took the nearest it "
+                     f"accepts: {moved}")
+    note = ("The link was adjusted: " + "; ".join(notes) + ".") if notes else ""
+    return Scene(**values), note
+
+
+def _is_number(text: str) -> bool:
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
+
+
+def _whole(name: str, text: str) -> str:
+    # An integer parameter given as 12.7 in a link: round it, then clamp.
+    return str(round(float(text))) if isinstance(Scene.param[name], param.Integer) else text

@@ -1,0 +1,265 @@
+"""From a scene to a :class:`~app.solution.Solution`: the explorer's one caller of granpack.
+
+:meth:`Solver.solve` builds the column, solves its force network and asks granpack for
+the other fidelity levels (the 2-D mean field, Janssen's slab, the 3-D saturation lines
+of Fig. 7); :meth:`Solver.ensemble` gives the ensemble of K packings as a job that a
+worker runs a chunk at a time (``background.py``). Nothing is computed here that
+granpack computes: this module only picks the inputs, keeps the last results, and
+converts newtons on the base to pascals by ``Column2D.base_area``.
+
+Caches, one entry each (a column can be large): the last column, its packing as the
+force map draws it, and its solved network; a new load magnitude reuses the network,
+which is linear in the top load.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from collections.abc import Iterator, Mapping
+from typing import Any
+from urllib.parse import urlencode
+
+import numpy as np
+
+import granpack
+from granpack import Column2D, MeanField3D, ModelLimitError, Network2D, data
+from granpack.ensemble import merge
+from granpack.loads import top_distribution, top_load
+from granpack.meanfield2d import meanfield_curve, meanfield_saturation
+from granpack.saturation import GRAIN_RADII, saturation_lines
+
+from .scene import Scene, check_drawable
+from .solution import (
+    BaseCurves,
+    ContactForces,
+    EnsembleCurve,
+    Experiment,
+    Packing,
+    Solution,
+)
+
+#: Above this many contacts (layers x 2m) the force map is a grid of forces, one cell
+#: per contact: a layer is then under 2 px high at projector size, and painting every
+#: segment and disc in software rendering costs several hundred ms.
+MAX_SEGMENTS = 20_000
+#: Fractions of the load magnitude, and of m, of the compared base curves.
+COMPARE_LOADS = (0.0, 0.25, 0.5, 0.75)
+COMPARE_WIDTHS = (0.5, 0.75)
+#: Widest container of Fig. 7, m: the experiments span 21 to 104 mm.
+PLOT_DIAMETER = 0.11
+
+#: Contact forces per chunk of an ensemble (packings x layers x 2m): about 20 ms of one
+#: core at 1e8 contact forces a second, so a superseded ensemble stops soon and its
+#: progress moves several times a second.
+CHUNK_CONTACTS = 2_000_000
+#: Contacts side by side in one row of a chunk (packings x 2m), at least: each row of
+#: the sweep costs some 20 numpy calls whatever its width, and below a few thousand
+#: values per call that overhead, not the arithmetic, would set the time.
+CHUNK_ROW = 8192
+#: Seconds between two partial statistics of one ensemble, at least: each costs a sort
+#: per layer.
+SHOW_EVERY = 0.1
+
+
+def column_of(values: Mapping[str, Any], m: int | None = None) -> Column2D:
+    """The column of a scene (or of the same scene with ``m`` grains per layer)."""
+    inputs = {name: values[name] for name in Scene.column_inputs}
+    return Column2D(**{**inputs, "m": inputs["m"] if m is None else m})
+
+
+def top_load_of(column: Column2D, values: Mapping[str, Any]) -> float:
+    """The scene's load on the top layer of ``column``, N."""
+    return top_load(column, values["load"], values["magnitude"])
+
+
+def refusal(values: Mapping[str, Any]) -> str | None:
+    """Why the explorer or the model would refuse ``values``, or None: without a solve."""
+    try:
+        for name in Scene.names():
+            Scene.check(name, values[name])
+        check_drawable(values)
+        column = column_of(values)
+        for r_a in GRAIN_RADII.values():  # eq. (18): the container must be wide enough
+            MeanField3D.from_column(column, values["r_ratio"] * r_a, r_a)
+    except (TypeError, ValueError) as exc:  # ModelLimitError is a ValueError
+        return str(exc)
+    return None
+
+
+@functools.cache
+def experiments() -> tuple[Experiment, ...]:
+    """The measured saturation pressures and the paper's fitted lines (eq. 21-22)."""
+    li, check = data.li2010(), data.validate_li2010()
+    liu, liu_fit = data.liu2009(), data.validate_liu2009()
+
+    def experiment(label: str, rows: data.SaturationData, fit: data.LineFit,
+                   name: str) -> Experiment:
+        sign = "−" if fit.intercept < 0 else "+"
+        ends = np.array([rows.diameter_mm.min(), rows.diameter_mm.max()])  # the fit's D, mm
+        return Experiment(
+            label=label, diameter=rows.diameter_m, pressure=rows.pressure_pa,
+            reconstructed=rows.status == "reconstructed",
+            fit_label=f"{name} P = {fit.slope:.2f} D {sign} {abs(fit.intercept):.0f}",
+            fit_diameter=ends * 1e-3, fit_pressure=fit.slope * ends + fit.intercept,
+        )
+
+    return (experiment("Li 2010, 3 mm", li.select(3.0), check.fit_3mm, "fit"),
+            experiment("Li 2010, 5 mm", li.select(5.0), check.refit_5mm, "eq. 21"),
+            experiment("Liu 2009", liu, liu_fit, "eq. 22"))
+
+
+class Solver:
+    """Solves scenes with granpack, keeping the last column, packing and network.
+
+    ``max_segments``: above this many contacts the force map gets a grid of forces
+    instead of every contact's end points.
+    """
+
+    def __init__(self, max_segments: int = MAX_SEGMENTS) -> None:
+        self.max_segments = max_segments
+        #: Force-network solves so far: a new load magnitude must not add one.
+        self.solves = 0
+        self._column: tuple[tuple, Column2D] | None = None
+        self._packing: Packing | None = None
+        self._network: tuple[tuple, Network2D] | None = None
+
+    def release(self) -> None:
+        """Let go of every cached array."""
+        self._column = self._packing = self._network = None
+
+    @property
+    def holds(self) -> bool:
+        """Whether any cached array is still held."""
+        return any(x is not None for x in (self._column, self._packing, self._network))
+
+    def solve(self, scene: Scene | Mapping[str, Any]) -> Solution:
+        """Everything the views show for ``scene``; raises what the model refuses."""
+        values = scene.values() if isinstance(scene, Scene) else dict(scene)
+        start = time.perf_counter()
+        check_drawable(values)
+        column = self.column(values)
+        load, top = values["load"], top_load_of(column, values)
+        network = self._network_for(column, load, top)
+        timings = {"network": time.perf_counter() - start}
+        contacts = ContactForces(self._packing_of(column), network.forces,
+                                 top_distribution(column.m, load) * top,
+                                 int(np.count_nonzero(network.tension)))
+        curves = self._curves(column, network, values, top, timings)
+        fig7 = saturation_lines(column, values["r_ratio"], GRAIN_RADII, PLOT_DIAMETER)
+        return Solution(
+            scene=values, query=urlencode(Scene.query_of(values)), contacts=contacts,
+            curves=curves, saturation=fig7, experiments=experiments(), timings=timings,
+            seconds=time.perf_counter() - start,
+        )
+
+    def column(self, values: Mapping[str, Any]) -> Column2D:
+        """The scene's column, kept while the scene's column inputs stay the same."""
+        key = tuple(values[n] for n in Scene.column_inputs)
+        if self._column is None or self._column[0] != key:
+            self._column = (key, column_of(values))
+        return self._column[1]
+
+    def ensemble(self, values: Mapping[str, Any], K: int) -> Iterator[EnsembleCurve | None]:
+        """The scene's ensemble of K packings, as a job of chunks (see :func:`ensemble_job`)."""
+        column = self.column(values)
+        return ensemble_job(column, K, values["load"], top_load_of(column, values))
+
+    def _network_for(self, column: Column2D, load: str, top: float) -> Network2D:
+        key = (id(column), load)
+        if self._network is not None and self._network[0] == key:
+            return self._network[1].with_top_load(top)  # linear in the top load: no solve
+        network = granpack.solve_network(column, load, top)
+        self.solves += 1
+        self._network = (key, network)
+        return network
+
+    def _packing_of(self, column: Column2D) -> Packing:
+        segments = column.layers * column.contacts_per_row <= self.max_segments
+        key = (column.m, column.layers, column.spread, column.seed, column.r_m, segments)
+        if self._packing is not None and self._packing.key == key:
+            return self._packing
+        base_x = column.layer_x(column.layers)  # the base layer the column stands on
+        base_r = float(column.radii[-1])
+        if segments:
+            x, y, r, _ = column.particles
+            ends, grid = column.contact_segments(), None
+        else:
+            x = y = r = np.zeros(0)
+            # Contact c of every row sits at x = (c + 1.5) r_m: a regular grid of 2m
+            # columns from r_m to (2m + 1) r_m; rows span the base up to the top layer.
+            ends = None
+            grid = (column.r_m, 0.0, column.contacts_per_row * column.r_m,
+                    float(column.heights[0]))
+        self._packing = Packing(
+            key=key, x=np.concatenate([x, base_x]),
+            y=np.concatenate([y, np.zeros(base_x.size)]),
+            r=np.concatenate([r, np.full(base_x.size, base_r)]),
+            base=np.arange(x.size + base_x.size) >= x.size, segments=ends, grid=grid,
+            width=column.width, bottom=-base_r, top=column.height,
+            top_x=column.layer_x(0), r_m=column.r_m,
+        )
+        return self._packing
+
+    def _curves(self, column: Column2D, network: Network2D, values: Mapping[str, Any],
+                top: float, timings: dict[str, float]) -> BaseCurves:
+        area = column.base_area
+        try:
+            sat: float | None = meanfield_saturation(column) / area
+        except ModelLimitError:  # phi = 0: the load grows without bound
+            sat = None
+        compare: list[tuple[str, np.ndarray]] = []
+        if values["compare"] == "loads" and top > 0.0:
+            for share in COMPARE_LOADS:
+                label = f"{share * values['magnitude']:g} grain weights"
+                compare.append((label, network.with_top_load(share * top).base_pressure))
+        elif values["compare"] == "widths":
+            for m in sorted({max(1, round(f * column.m)) for f in COMPARE_WIDTHS} - {column.m}):
+                other = column_of(values, m)
+                curve = granpack.base_curve(other, values["load"], top_load_of(other, values))
+                compare.append((f"m = {m}", curve.base_pressure))
+        start = time.perf_counter()
+        meanfield = meanfield_curve(column, top) / area
+        timings["mean field"] = time.perf_counter() - start
+        start = time.perf_counter()
+        janssen = granpack.janssen_column(column, top)
+        timings["Janssen"] = time.perf_counter() - start
+        return BaseCurves(layers=np.arange(1, column.layers + 1), network=network.base_pressure,
+                          meanfield=meanfield, janssen=janssen, saturation=sat,
+                          compare=tuple(compare))
+
+
+def chunk_size(column: Column2D) -> int:
+    """Packings per chunk for ``column``: :data:`CHUNK_CONTACTS` worth, but never so few
+    that a row of the chunk holds fewer than :data:`CHUNK_ROW` contacts."""
+    row = column.contacts_per_row
+    return max(-(-CHUNK_ROW // row), CHUNK_CONTACTS // (column.layers * row))
+
+
+def ensemble_job(column: Column2D, K: int, load: str,
+                 top: float) -> Iterator[EnsembleCurve | None]:
+    """Solve K packings of ``column`` under ``top`` N placed as ``load``, a chunk per step.
+
+    Each step solves one chunk and yields the statistics of every packing so far, or
+    None where the last ones were shown under :data:`SHOW_EVERY` ago; the last step
+    yields the complete ensemble. Chunk k solves packings ``seed + offset ..`` with
+    ``solve_ensemble(..., seed=column.seed + offset)``, so the chunks together are
+    ``solve_ensemble(column, K)``, packing for packing. Raises what the model refuses.
+    """
+    start = shown = time.perf_counter()
+    size = chunk_size(column)
+    parts: list[granpack.Ensemble] = []
+    done = 0
+    while done < K:
+        k = min(size, K - done)
+        parts.append(granpack.solve_ensemble(column, k, load, top, seed=column.seed + done))
+        done += k
+        if done < K and time.perf_counter() - shown < SHOW_EVERY:
+            yield None
+            continue
+        shown = time.perf_counter()
+        parts = [merge(parts)]  # merged once: the next statistics merge only what is new
+        whole = parts[0]
+        low, high = whole.band_pressure
+        yield EnsembleCurve(done, K, whole.mean_pressure, low, high,
+                            time.perf_counter() - start, int(np.count_nonzero(whole.tension)))

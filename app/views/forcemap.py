@@ -1,0 +1,201 @@
+"""The paper's Fig. 3: every grain at its position, every contact a segment between centres.
+
+Positions go out as float32 in mm, forces as float32 in N. A new friction angle
+re-sends the force columns, never the positions: those are re-sent only when the
+packing's key changes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import panel as pn
+from bokeh.models import ColumnDataSource, HoverTool, LinearColorMapper
+from bokeh.palettes import Inferno256
+
+from ..solution import ContactForces, Packing, Solution
+from .base import (
+    MM,
+    f32,
+    legend_html,
+    line_swatch,
+    marker_swatch,
+    styled_figure,
+    title_html,
+    update_source,
+)
+
+#: Strong chains dark, weak ones pale: the paper's Fig. 3 draws strong chains black.
+FORCE_PALETTE = tuple(reversed(Inferno256[:232]))
+#: Tension has a colour of its own, outside the force palette.
+TENSION_COLOR = "#0a9cf5"
+WALL_COLOR = "#2b2b2b"
+GRAIN_FILL, GRAIN_LINE, BASE_FILL = "#ecebe6", "#a3a3a3", "#8f8f8f"
+LOAD_COLOR = "#1b7f3b"
+MIN_WIDTH, MAX_WIDTH = 0.4, 5.0  # px: contact line width at f = 0 and at f = f_max
+TENSION_WIDTH = 2.5  # px
+WALL_WIDTH, LOAD_WIDTH = 5.0, 3.0  # px
+
+
+def line_widths(fn: np.ndarray) -> np.ndarray:
+    """Line width of each contact, px, from f / f_max: tension at least mid-width, so
+    that a contact about to open is seen however weak it is."""
+    width = MIN_WIDTH + (MAX_WIDTH - MIN_WIDTH) * np.abs(fn)
+    return np.where(fn < 0.0, np.maximum(width, TENSION_WIDTH), width)
+
+
+def _force_scale_html() -> str:
+    stops = ", ".join(FORCE_PALETTE[:: max(1, len(FORCE_PALETTE) // 12)] + FORCE_PALETTE[-1:])
+    bar = (f'<span style="display:inline-block;width:150px;height:12px;vertical-align:middle;'
+           f'background:linear-gradient(to right, {stops});border:1px solid #999"></span>')
+    return legend_html([
+        ([f'<span style="vertical-align:middle">0 </span>{bar}'
+          '<span style="vertical-align:middle"> 1</span>'],
+         "f / f_max: width and colour"),
+        ([line_swatch(TENSION_COLOR, 4)], "tension: the contact would open"),
+        ([marker_swatch("inverted_triangle", LOAD_COLOR)], "load on a top grain"),
+    ])
+
+
+class ForceMap:
+    """Contact forces as a map: a segment per contact whose width and colour follow
+    f / f_max, tensile contacts in :data:`TENSION_COLOR`; or, where the packing gives a
+    grid instead of segments, an image of the forces, one pixel per contact.
+
+    ``part`` picks the :class:`ContactForces` of a Solution this map draws.
+    """
+
+    title = title_html("Contact forces (Fig. 3)")
+    legend = _force_scale_html()
+
+    def __init__(self, part: Callable[[Solution], ContactForces] = lambda s: s.contacts) -> None:
+        self.part = part
+        self.grains = ColumnDataSource(dict(x=[], y=[], r=[], fill=[]), name="particles")
+        self.contacts = ColumnDataSource(
+            dict(x0=[], y0=[], x1=[], y1=[], row=[], contact=[], force=[], fn=[], lw=[]),
+            name="contacts",
+        )
+        self.image = ColumnDataSource(dict(image=[], x=[], y=[], dw=[], dh=[]),
+                                      name="force-image")
+        # Walls and the shafts of the load arrows: one renderer for all straight lines.
+        self.frame = ColumnDataSource(dict(x0=[], y0=[], x1=[], y1=[], color=[], width=[]),
+                                      name="frame")
+        self.loads = ColumnDataSource(dict(x=[], y=[], load=[]), name="loads")
+        self.mode = "segments"
+        self._key: tuple | None = None
+        self._shown: ContactForces | None = None
+        self._panel: pn.Column | None = None
+
+        fig = styled_figure("force-map", "x (mm)", "height (mm)", match_aspect=True,
+                            aspect_scale=1.0, min_width=260)
+        fig.grid.visible = False
+        fig.segment("x0", "y0", "x1", "y1", source=self.frame, line_color="color",
+                    line_width="width")
+        fig.circle("x", "y", radius="r", source=self.grains, fill_color="fill",
+                   line_color=GRAIN_LINE, line_width=0.6)
+        # The image maps forces in N, so that its hover reads newtons; its top is f_max.
+        self.image_mapper = LinearColorMapper(palette=FORCE_PALETTE, low=0.0, high=1.0,
+                                              low_color=TENSION_COLOR)
+        self._image = fig.image("image", "x", "y", "dw", "dh", source=self.image,
+                                color_mapper=self.image_mapper, visible=False)
+        mapper = LinearColorMapper(palette=FORCE_PALETTE, low=0.0, high=1.0,
+                                   low_color=TENSION_COLOR)
+        self._segments = fig.segment(
+            "x0", "y0", "x1", "y1", source=self.contacts, line_width="lw",
+            line_color={"field": "fn", "transform": mapper},
+        )
+        heads = fig.scatter("x", "y", source=self.loads, marker="inverted_triangle",
+                            size=12, fill_color=LOAD_COLOR, line_color=LOAD_COLOR)
+        fig.add_tools(
+            HoverTool(renderers=[self._segments], line_policy="interp",
+                      tooltips=[("force", "@force{%.4g} N"), ("under layer", "@row"),
+                                ("contact", "@contact")],
+                      formatters={"@force": "printf"}),
+            HoverTool(renderers=[self._image], tooltips=[("force", "@image{%.4g} N")],
+                      formatters={"@image": "printf"}),
+            HoverTool(renderers=[heads], tooltips=[("load on grain", "@load{%.4g} N")],
+                      formatters={"@load": "printf"}),
+        )
+        self.figure = fig
+
+    def __panel__(self) -> pn.Column:
+        if self._panel is None:
+            self._panel = pn.Column(
+                pn.pane.HTML(self.title, margin=(4, 10, 0, 10)),
+                pn.pane.Bokeh(self.figure, sizing_mode="stretch_height", width=420),
+                pn.pane.HTML(self.legend, margin=(0, 10)),
+                sizing_mode="stretch_height", width=420,
+            )
+        return self._panel
+
+    def update(self, solution: Solution) -> None:
+        """Draw the solution's contact forces; re-send positions only if the packing moved."""
+        part = self.part(solution)
+        if part is self._shown:
+            return
+        self._shown = part
+        packing = part.packing
+        if packing.key != self._key:
+            self._draw_packing(packing, part.forces.shape)
+            self._key = packing.key
+        forces = part.forces
+        f_max = part.f_max
+        if packing.segments is not None:
+            fn = (forces / f_max if f_max > 0.0 else forces).ravel()
+            self.contacts.data.update(force=f32(forces.ravel()), fn=f32(fn),
+                                      lw=f32(line_widths(fn)))
+        else:
+            # Image rows run bottom-up; the bottom row is the one on the base.
+            self.image.data.update(image=[f32(forces[::-1])])
+            self.image_mapper.high = f_max if f_max > 0.0 else 1.0
+        self._draw_loads(part)
+
+    def _draw_packing(self, packing: Packing, shape: tuple[int, ...]) -> None:
+        if packing.segments is not None:
+            x0, y0, x1, y1 = packing.segments
+            rows, cols = np.indices(x0.shape, dtype=np.int32)
+            n = x0.size
+            self.contacts.data = dict(
+                x0=f32(x0.ravel() * MM), y0=f32(y0.ravel() * MM),
+                x1=f32(x1.ravel() * MM), y1=f32(y1.ravel() * MM),
+                row=rows.ravel() + 1, contact=cols.ravel() + 1,
+                force=np.zeros(n, np.float32), fn=np.zeros(n, np.float32),
+                lw=np.zeros(n, np.float32),
+            )
+            self.image.data = dict(image=[], x=[], y=[], dw=[], dh=[])
+            self.mode = "segments"
+        else:
+            assert packing.grid is not None
+            self.contacts.data = {k: np.zeros(0, np.float32) for k in self.contacts.data}
+            x, y, dw, dh = (v * MM for v in packing.grid)
+            self.image.data = dict(image=[np.zeros(shape, np.float32)], x=[x], y=[y],
+                                   dw=[dw], dh=[dh])
+            self.mode = "image"
+        # The base layer, on which the column stands, is drawn darker than the grains.
+        self.grains.data = dict(x=f32(packing.x * MM), y=f32(packing.y * MM),
+                                r=f32(packing.r * MM),
+                                fill=np.where(packing.base, BASE_FILL, GRAIN_FILL))
+        self._segments.visible = self.mode == "segments"
+        self._image.visible = self.mode == "image"
+
+    def _draw_loads(self, part: ContactForces) -> None:
+        packing = part.packing
+        on = np.flatnonzero(part.top_loads > 0.0)
+        x = packing.top_x[on] * MM
+        top = packing.top * MM
+        length = 2.5 * packing.r_m * MM
+        head = top + 0.15 * length
+        wall_top = top + 2 * packing.r_m * MM
+        width = packing.width * MM
+        update_source(
+            self.frame,
+            x0=f32(np.concatenate([[0.0, width], x])),
+            y0=f32(np.concatenate([[packing.bottom * MM] * 2, np.full(on.size, top + length)])),
+            x1=f32(np.concatenate([[0.0, width], x])),
+            y1=f32(np.concatenate([[wall_top] * 2, np.full(on.size, head)])),
+            color=[WALL_COLOR] * 2 + [LOAD_COLOR] * on.size,
+            width=f32([WALL_WIDTH] * 2 + [LOAD_WIDTH] * on.size),
+        )
+        update_source(self.loads, x=f32(x), y=np.full(on.size, head, np.float32),
+                      load=f32(part.top_loads[on]))

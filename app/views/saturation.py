@@ -1,0 +1,154 @@
+"""The paper's Fig. 7: saturation pressure against container diameter (the 3-D model).
+
+The model's lines and Janssen's come from ``granpack.saturation`` (in m and Pa), the
+points and fitted lines from the shipped experiments; the axes read in mm.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import panel as pn
+from bokeh.models import ColumnDataSource, HoverTool, Label, NumeralTickFormatter
+
+from granpack.saturation import SaturationView
+
+from ..solution import Experiment, Solution
+from .base import (
+    BLUE,
+    GREEN,
+    GREY,
+    MM,
+    ORANGE,
+    StickyRange,
+    f32,
+    legend_html,
+    line_swatch,
+    marker_swatch,
+    styled_figure,
+    title_html,
+    titled_plot,
+    update_source,
+)
+
+COLORS = (BLUE, ORANGE, GREEN)
+MARKERS = ("circle", "square", "triangle")
+JANSSEN = "Janssen, cylinder"
+
+
+class SaturationPlot:
+    """Eq. (19) for each grain size (dashed), Janssen's line, the current R / r_a as a
+    marker on each, and the measured points with their fitted lines."""
+
+    title = title_html("Saturation pressure against container diameter (Fig. 7)")
+
+    def __init__(self) -> None:
+        self.model = ColumnDataSource(dict(xs=[], ys=[], label=[], color=[], dash=[]),
+                                      name="model-lines")
+        self.markers = ColumnDataSource(dict(d=[], p=[], label=[], color=[]),
+                                        name="model-marker")
+        self.experiments = ColumnDataSource(dict(d=[], p=[], marker=[], line=[], fill=[],
+                                                 label=[]), name="experiments")
+        self.fits = ColumnDataSource(dict(xs=[], ys=[], color=[]), name="experiment-fits")
+        self.x = StickyRange("saturation-x")
+        self.y = StickyRange("saturation-y")
+        fig = styled_figure("saturation-3d", "container diameter D (mm)",
+                            "saturation pressure Pₙ (Pa)", x_range=self.x.range,
+                            y_range=self.y.range)
+        fig.yaxis.formatter = NumeralTickFormatter(format="0,0")
+        fig.multi_line("xs", "ys", source=self.fits, line_color="color", line_width=2)
+        fig.multi_line("xs", "ys", source=self.model, line_color="color", line_width=3,
+                       line_dash="dash")
+        pts = fig.scatter("d", "p", source=self.experiments, marker="marker", size=11,
+                          fill_color="fill", line_color="line", line_width=2)
+        marks = fig.scatter("d", "p", source=self.markers, marker="diamond", size=20,
+                            fill_color="color", line_color="black", line_width=1.5)
+        fig.add_tools(
+            HoverTool(renderers=[pts], tooltips=[("", "@label"), ("D", "@d{0.0} mm"),
+                                                 ("Pₙ", "@p{0,0} Pa")]),
+            HoverTool(renderers=[marks], tooltips=[("", "@label")]),
+        )
+        self.note = Label(x=-10, y=10, x_units="screen", y_units="screen", text="",
+                          text_align="right", text_font_size="14px", text_color="#333333",
+                          background_fill_color="white", background_fill_alpha=0.8)
+        fig.add_layout(self.note)
+        self.figure = fig
+        self.legend = self._legend(())
+        self._legend_pane = pn.pane.HTML(self.legend, width=290, margin=(30, 6))
+        self._data_top = 0.0
+        self._experiments: tuple[Experiment, ...] | None = None
+        self._shown: SaturationView | None = None
+        self._panel: pn.Column | None = None
+
+    def __panel__(self) -> pn.Column:
+        if self._panel is None:
+            self._panel = titled_plot(self.title, self.figure, self._legend_pane)
+        return self._panel
+
+    def update(self, solution: Solution) -> None:
+        """Redraw what changed: the experiments (rarely), the model's lines and markers."""
+        if solution.experiments is not self._experiments:
+            self._experiments = solution.experiments
+            self._show_experiments(solution.experiments)
+        if solution.saturation is not self._shown:
+            self._shown = solution.saturation
+            self._show_model(solution.saturation)
+
+    @staticmethod
+    def _legend(experiments: Sequence[Experiment]) -> str:
+        rows = []
+        for i, exp in enumerate(experiments):
+            color, marker = COLORS[i % len(COLORS)], MARKERS[i % len(MARKERS)]
+            swatches = [marker_swatch(marker, color), line_swatch(color, 2)]
+            if i < len(COLORS) - 1:  # the model draws the two Li grain sizes
+                swatches.append(line_swatch(color, 3, "dashed"))
+            rows.append((swatches, f"{exp.label}: {exp.fit_label}"))
+        rows += [([line_swatch(GREY, 2, "dotted")], JANSSEN),
+                 ([marker_swatch("diamond", "black", BLUE)], "model at the current R / r_a"),
+                 ([marker_swatch("triangle", GREEN, "white")], "Liu 2009, reconstructed D")]
+        return legend_html(rows, "points: data · solid: fit · dashed: model (eq. 19)")
+
+    def _show_experiments(self, experiments: Sequence[Experiment]) -> None:
+        points: dict[str, list] = dict(d=[], p=[], marker=[], line=[], fill=[], label=[])
+        for i, exp in enumerate(experiments):
+            color, marker = COLORS[i % len(COLORS)], MARKERS[i % len(MARKERS)]
+            k = len(exp.diameter)
+            points["d"] += [float(d * MM) for d in exp.diameter]
+            points["p"] += [float(p) for p in exp.pressure]
+            points["marker"] += [marker] * k
+            points["line"] += [color] * k
+            points["fill"] += ["white" if r else color for r in exp.reconstructed]
+            points["label"] += [f"{exp.label}{', diameter reconstructed from eq. 22' if r else ''}"
+                                for r in exp.reconstructed]
+        update_source(self.experiments, **points)
+        update_source(self.fits, xs=[f32(e.fit_diameter * MM) for e in experiments],
+                      ys=[f32(e.fit_pressure) for e in experiments],
+                      color=[COLORS[i % len(COLORS)] for i in range(len(experiments))])
+        self._data_top = max(points["p"], default=0.0)
+        self.legend = self._legend(experiments)
+        self._legend_pane.object = self.legend
+
+    def _show_model(self, view: SaturationView) -> None:
+        lines = view.lines
+        rows = [(ln.label, ln.diameter * MM, ln.pressure, color, "dashed")
+                for ln, color in zip(lines, COLORS, strict=False)]
+        if len(view.janssen_diameter):
+            rows.append((JANSSEN, view.janssen_diameter * MM, view.janssen_pressure, GREY,
+                         "dotted"))
+        update_source(self.model, xs=[f32(r[1]) for r in rows], ys=[f32(r[2]) for r in rows],
+                      label=[r[0] for r in rows], color=[r[3] for r in rows],
+                      dash=[r[4] for r in rows])
+        update_source(
+            self.markers,
+            d=[ln.at_diameter * MM for ln in lines], p=[ln.at_pressure for ln in lines],
+            label=[f"{ln.label}: D = {ln.at_diameter * MM:.1f} mm, "
+                   f"Pₙ = {ln.at_pressure:,.0f} Pa" for ln in lines],
+            color=list(COLORS[: len(lines)]),
+        )
+        pressures = [float(p) for ln in lines for p in np.asarray(ln.pressure)]
+        if lines:
+            self.x.set(0.0, max(float(ln.diameter[-1]) * MM for ln in lines))
+        self.y.fit(min(pressures, default=0.0), max([self._data_top, *pressures]))
+        if self.note.text != view.note:
+            self.note.text = view.note

@@ -1,0 +1,82 @@
+"""The views: built once, updated in place, sending the browser only what changed."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import pytest
+from bokeh.document import Document
+from bokeh.document.events import ColumnDataChangedEvent, ModelChangedEvent
+
+from app.explorer import Explorer
+from app.views.base import StickyRange
+
+
+class Sent:
+    """What a document would send the browser: the columns changed, per source name."""
+
+    def __init__(self, explorer: Explorer) -> None:
+        self.doc = Document()
+        for view in (*explorer.views.pictures, explorer.views.status):
+            self.doc.add_root(view.figure)
+        self.columns: dict[str, set[str]] = defaultdict(set)
+        self.doc.on_change(self._record)
+
+    def _record(self, event: object) -> None:
+        if isinstance(event, ColumnDataChangedEvent):
+            self.columns[event.model.name] |= set(event.cols or event.model.data)
+        elif isinstance(event, ModelChangedEvent) and event.attr == "data":
+            self.columns[event.model.name] |= set(event.model.data)
+
+    def clear(self) -> None:
+        self.columns.clear()
+
+
+@pytest.fixture
+def explorer() -> Explorer:
+    return Explorer()
+
+
+def test_a_new_friction_sends_the_forces_but_not_the_positions(explorer):
+    sent = Sent(explorer)
+    assert explorer.request("phi", 25.0)
+    assert sent.columns["contacts"] == {"force", "fn", "lw"}
+    assert "particles" not in sent.columns
+    assert "frame" not in sent.columns and "loads" not in sent.columns
+    assert sent.columns["curves"] == {"ys"}  # same layers, labels and styles
+    assert "experiments" not in sent.columns and "experiment-fits" not in sent.columns
+    assert "text" in sent.columns["status"]
+
+
+def test_a_new_seed_sends_the_positions(explorer):
+    sent = Sent(explorer)
+    assert explorer.request("seed", 5)
+    assert {"x0", "y0"} <= sent.columns["contacts"]
+    assert {"x", "y", "r"} <= sent.columns["particles"]
+
+
+def test_the_ensemble_arriving_redraws_only_its_band_and_the_status(explorer):
+    sent = Sent(explorer)
+    assert explorer.request("ensemble", True)
+    assert set(sent.columns) == {"ensemble", "status"}
+    sent.clear()
+    assert explorer.request("packings", 50)
+    assert set(sent.columns) <= {"ensemble", "status"}
+
+
+def test_a_refused_value_sends_nothing(explorer):
+    sent = Sent(explorer)
+    assert not explorer.request("eps", 40.0)
+    assert not sent.columns
+
+
+def test_sticky_ranges_hold_still_for_small_changes():
+    sticky = StickyRange("test")
+    sticky.fit(0.0, 900.0)
+    assert (sticky.range.start, sticky.range.end) == (0.0, 1000.0)
+    sticky.fit(0.0, 700.0)  # inside, and not much smaller: no new ticks
+    assert sticky.range.end == 1000.0
+    sticky.fit(0.0, 1200.0)
+    assert sticky.range.end == 1500.0
+    sticky.fit(-20.0, 100.0)
+    assert sticky.range.start < -20.0 and 100.0 <= sticky.range.end < 1500.0
