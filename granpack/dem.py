@@ -1,0 +1,439 @@
+"""A 2-D discrete-element column (pymunk, Chipmunk2D): the reference for the network model.
+
+The column of :class:`~granpack.geometry.Column2D` poured as rigid discs between two
+walls onto a flat base: the ground truth the network model (paper eq. 1-11, docs/model.md
+section 1) is compared with. Nothing here is tuned to agree with that model.
+
+Scene
+-----
+- Row ``k`` from the bottom holds ``m + k % 2`` discs, as many as layer ``k`` of the
+  network counted from its top, so a pile of ``f`` rows holds the discs of the network's
+  column of ``f`` layers. Radii are drawn per disc, uniform in [r_m (1 - spread), r_m],
+  from ``numpy.random.default_rng(column.seed)``, in pouring order (rows bottom-up, each
+  left to right). Mass density pi r^2 disc_thickness, moment of a uniform disc.
+- Static walls with surfaces at x = 0 and x = width, a base at y = 0 (thick segments:
+  nothing tunnels through). No restitution. Forces: impulses over a step, over ``DT``.
+- Coulomb friction: grain-grain tan(eps), grain-wall tan(phi), grain-base tan(eps) (the
+  base acts as a grain). Chipmunk gives a pair the product of its two shapes' values:
+  grains and base carry sqrt(tan eps), walls tan(phi) / sqrt(tan eps), so every pair gets
+  its coefficient to rounding, and eps = 0 or phi = 0 exactly 0. With eps = 0 < phi no
+  such split exists and a pre-solve callback sets the grain-wall pairs' coefficient.
+
+Protocols
+---------
+- ``"poured"``: rows are released at rest, ``ROW_STEPS`` steps apart, one diameter
+  above the pile top; at each fill the pile settles (rule below) and the forces are the
+  means over the last window of the settling.
+- ``"mobilised"`` (Vanel and Clement 1999): the pile settles as above, then both walls
+  slide upward relative to the grains at ``SLIDE_SPEED`` sqrt(g r_m) (8.1 mm/s for
+  r_m = 7.5 mm; a static segment's surface velocity drags the grains, the wall stays)
+  until the wall friction reaches ``MOBILISED`` = 0.9 of its Coulomb limit tan(phi) N
+  (4 to 40 blocks); the forces are the means over the next ``MEASURE_BLOCKS`` = 8 blocks,
+  still sliding. The walls stop before the next rows are poured.
+
+Settling rule
+-------------
+Steps run in blocks of ``BLOCK`` = 50 steps (0.05 s). A fill has settled when, at the end
+of a block, the kinetic energy per grain (translation and rotation) is below
+``KE_TOL`` = 1e-6 of a grain's weight times its radius (m g r_m, means over the pile),
+AND the base force, averaged block by block, has varied by less than ``FORCE_TOL`` = 1 %
+of its mean over the last ``WINDOW`` = 4 blocks (200 steps, 0.2 s), each of which began
+and ended with the kinetic energy below that threshold, within a budget of
+``SETTLE_BLOCKS`` = 60 blocks (3 s) per fill. A fill that misses it is flagged in
+``DemRun.settled`` and its numbers are those of the last window. Under "mobilised" a
+fill is flagged too if the measured wall friction is below ``MOBILISED`` of its limit.
+
+Numerics and what they do to the numbers
+----------------------------------------
+Step ``DT`` = 1 ms (3.6 % of sqrt(r_m / g)), ``ITERATIONS`` = 20, ``DAMPING`` = 0.5 (the
+velocity left after 1 s free), overlap allowance ``SLOP`` = 1 % of r_m, no sleeping.
+Chipmunk's contacts are rigid and its iterative solver leaves them slightly compliant: a
+still pile creeps and slowly loads its walls, so the poured base load depends on the
+solver and on waiting (0.73 to 0.95 of the weight, default scene at 60 rows, over dt =
+0.25..2 ms and 10..40 iterations). The mobilised state much less: 0.53-0.58 of the
+weight over the same settings (0.45-0.50 where too few iterations per step let the
+walls stick and slip); seeds spread it by +-0.02. Frictionless discs (eps = 0) roll on
+a sliding wall instead of rubbing on it, so their wall friction stays far from its limit.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pymunk
+import pymunk.batch as batch
+from pymunk.space import SolverMode
+
+from .geometry import Column2D
+from .validation import check_choice, check_int
+
+PROTOCOLS = ("poured", "mobilised")
+#: ``contacts["kind"]`` codes: index into this tuple.
+KINDS = ("grain-grain", "grain-wall", "grain-base")
+#: Most discs a simulation takes: about a minute of work on one core.
+MAX_DISCS = 5000
+#: Fills measured when none are given.
+DEFAULT_FILLS = 8
+
+DT, ITERATIONS, DAMPING, SLOP = 1e-3, 20, 0.5, 0.01  # s, -, -, of r_m
+ROW_STEPS = 60  # a row released at rest falls its one-diameter gap in 0.055 s
+BLOCK, WINDOW, SETTLE_BLOCKS = 50, 4, 60  # steps, blocks, blocks
+KE_TOL, FORCE_TOL = 1e-6, 1e-2  # of m g r_m per grain; of the mean base force
+SLIDE_SPEED, MOBILISED = 0.03, 0.9  # of sqrt(g r_m); of tan(phi) times the wall force
+SLIDE_MIN_BLOCKS, SLIDE_BLOCKS, MEASURE_BLOCKS = 4, 40, 8
+
+_GRAIN, _WALL, _BASE = 1, 2, 3  # collision types
+_LEFT, _RIGHT, _FLOOR = -1, -2, -3  # codes of a contact's static end
+_ARBITER_FIELDS = (batch.ArbiterFields.BODY_A_ID | batch.ArbiterFields.BODY_B_ID
+                   | batch.ArbiterFields.TOTAL_IMPULSE | batch.ArbiterFields.NORMAL)
+_BODY_FIELDS = (batch.BodyFields.BODY_ID | batch.BodyFields.POSITION
+                | batch.BodyFields.VELOCITY | batch.BodyFields.ANGULAR_VELOCITY)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class DemRun:
+    """One simulated column, measured at each fill. Arrays have shape (fills,) unless noted.
+
+    Attributes
+    ----------
+    column : Column2D
+    protocol : {"poured", "mobilised"}
+        How the wall friction was prepared (module docstring).
+    fills : int array
+        Rows poured at each measurement, layers.
+    base_load, wall_friction : float arrays
+        Upward forces of the base and of the walls on the grains, N (means over the
+        measuring window).
+    weight : float array
+        Weight poured, N.
+    residual : float array
+        (base_load + wall_friction - weight) / weight: the balance of the pile.
+    layer_weight : float array
+        Mean weight of a row of the pile, N, comparable to ``column.weights``.
+    mobilisation : float array
+        wall_friction / (tan(phi) times the walls' normal force): 1 when fully mobilised,
+        and where there is no wall friction to mobilise (phi = 0).
+    height : float array
+        Top of the highest disc above the base, m.
+    settled : bool array
+        Whether the fill met the settling rule (and, mobilised, the friction threshold).
+    seconds : float
+        Wall time of the run, s.
+    contacts : mapping of arrays
+        Contacts at the last fill, forces averaged over its measuring window: ``x0, y0``
+        (m) the disc centre at one end; ``x1, y1`` (m) the other disc's centre, or the
+        contact point on the wall or base; ``normal`` (N, >= 0); ``tangential`` (N), the
+        friction force on either end along its direction to the other end turned 90
+        degrees counter-clockwise; ``kind``, int codes into :data:`KINDS` (0 grain-grain,
+        1 grain-wall, 2 grain-base).
+    discs : mapping of arrays
+        Discs at the last fill: ``x``, ``y``, ``radius``, m.
+    """
+
+    column: Column2D
+    protocol: str
+    fills: np.ndarray
+    base_load: np.ndarray
+    weight: np.ndarray
+    wall_friction: np.ndarray
+    residual: np.ndarray
+    layer_weight: np.ndarray
+    mobilisation: np.ndarray
+    height: np.ndarray
+    settled: np.ndarray
+    seconds: float
+    contacts: Mapping[str, np.ndarray] = field(repr=False)
+    discs: Mapping[str, np.ndarray] = field(repr=False)
+
+    @property
+    def pressure(self) -> np.ndarray:
+        """Mean pressure on the base, Pa: base_load / (width disc_thickness)."""
+        return self.base_load / (self.column.width * self.column.disc_thickness)
+
+
+class _Pile:
+    """The pymunk space of one column, its discs as they are poured, and their forces."""
+
+    def __init__(self, column: Column2D) -> None:
+        self.column = column
+        r_m, width = column.r_m, column.width
+        space = self.space = pymunk.Space()
+        space.solver_mode = SolverMode.BASELINE  # the same contact order on every CPU
+        space.gravity = (0.0, -column.g)
+        space.iterations, space.damping = ITERATIONS, DAMPING
+        space.collision_slop = SLOP * r_m
+        tan_eps, self.tan_phi = math.tan(column.eps_rad), math.tan(column.phi_rad)
+        self.grain_mu = math.sqrt(tan_eps)
+        wall_mu = self.tan_phi / self.grain_mu if self.grain_mu > 0.0 else 0.0
+        top = 2.0 * r_m * (column.layers + 4)  # above the highest release
+        ends = (((-r_m, -r_m), (-r_m, top), wall_mu, _WALL),
+                ((width + r_m, -r_m), (width + r_m, top), wall_mu, _WALL),
+                ((-2.0 * r_m, -r_m), (width + 2.0 * r_m, -r_m), self.grain_mu, _BASE))
+        self.walls, statics = [], []
+        for a, b, mu, kind in ends:
+            body = pymunk.Body(body_type=pymunk.Body.STATIC)
+            seg = pymunk.Segment(body, a, b, r_m)
+            seg.friction, seg.elasticity, seg.collision_type = mu, 0.0, kind
+            space.add(body, seg)
+            statics.append(body.id)
+            if kind == _WALL:
+                self.walls.append(seg)
+        self.left, self.right, self.floor = statics
+        if tan_eps == 0.0 < self.tan_phi:
+            def wall_friction(arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+                arbiter.friction = self.tan_phi
+            space.on_collision(_GRAIN, _WALL, pre_solve=wall_friction)
+        total = int(column.counts.sum())
+        self.radii = np.random.default_rng(column.seed).uniform(
+            r_m * (1.0 - column.spread), r_m, total)
+        self.masses = column.density * math.pi * self.radii**2 * column.disc_thickness
+        self.count = self.rows = 0
+        self.ids = np.array(statics + [0] * total, dtype=np.uintp)  # statics, then discs
+        self._buf = batch.Buffer()
+        self._lookup()
+
+    def _lookup(self) -> None:
+        ids = self.ids[: 3 + self.count]
+        self._order = np.argsort(ids)
+        self._sorted = ids[self._order]
+        self._codes = np.concatenate(([_LEFT, _RIGHT, _FLOOR], np.arange(self.count)))
+
+    def index(self, ids: np.ndarray) -> np.ndarray:
+        """Disc index of each body id, or the static codes _LEFT, _RIGHT, _FLOOR."""
+        return self._codes[self._order[np.searchsorted(self._sorted, ids)]]
+
+    def add_row(self) -> None:
+        """Release the next row at rest, one diameter above the pile top."""
+        r_m, k = self.column.r_m, self.rows
+        top = self.top()
+        for j in range(self.column.m + k % 2):
+            r, mass = float(self.radii[self.count]), float(self.masses[self.count])
+            body = pymunk.Body(mass, pymunk.moment_for_circle(mass, 0.0, r))
+            body.position = (r_m * (2 * j + 2 - k % 2), top + 2.0 * r_m + r)
+            disc = pymunk.Circle(body, r)
+            disc.friction, disc.elasticity, disc.collision_type = self.grain_mu, 0.0, _GRAIN
+            self.space.add(body, disc)
+            self.ids[3 + self.count] = body.id
+            self.count += 1
+        self.rows += 1
+        self._lookup()
+
+    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions (n, 2), m; velocities (n, 2), m/s; angular velocities (n,), rad/s."""
+        self._buf.clear()
+        batch.get_space_bodies(self.space, _BODY_FIELDS, self._buf)
+        idx = self.index(np.frombuffer(self._buf.int_buf(), dtype=np.uintp))
+        rec = np.frombuffer(self._buf.float_buf()).reshape(-1, 5)
+        out = np.empty((self.count, 5))
+        out[idx[idx >= 0]] = rec[idx >= 0]
+        return out[:, 0:2], out[:, 2:4], out[:, 4]
+
+    def top(self) -> float:
+        """Top of the highest disc, m (0 for an empty column)."""
+        return float(np.max(self.state()[0][:, 1] + self.radii[: self.count], initial=0.0))
+
+    @property
+    def weight(self) -> float:
+        """Weight of the discs poured so far, N."""
+        return float(self.masses[: self.count].sum() * self.column.g)
+
+    def kinetic_energy(self) -> float:
+        """Mean kinetic energy per grain over the mean m g r of a grain."""
+        _, v, w = self.state()
+        m, r = self.masses[: self.count], self.radii[: self.count]
+        ke = 0.5 * m * (v**2).sum(axis=1) + 0.25 * m * r**2 * w**2
+        return float(ke.mean() / (m.mean() * self.column.g * r.mean()))
+
+    def block(self, steps: int, keep: list | None = None) -> np.ndarray:
+        """Step ``steps`` times; mean (base load, wall friction, wall normal force), N.
+
+        With ``keep``, each step's contacts (body ids, normal and tangential impulse) are
+        appended to it.
+        """
+        acc = np.zeros(3)
+        left, right, floor = self.left, self.right, self.floor
+        for _ in range(steps):
+            self.space.step(DT)
+            self._buf.clear()
+            batch.get_space_arbiters(self.space, _ARBITER_FIELDS, self._buf)
+            ids = np.frombuffer(self._buf.int_buf(), dtype=np.uintp).reshape(-1, 2)
+            rec = np.frombuffer(self._buf.float_buf()).reshape(-1, 4)
+            a, b, imp = ids[:, 0], ids[:, 1], rec[:, 0:2]  # imp: the impulse on body a
+            sign = np.where((b == left) | (b == right) | (b == floor), 1.0, -1.0)
+            on_grain = sign[:, None] * imp
+            on_floor = (a == floor) | (b == floor)
+            on_wall = (a == left) | (b == left) | (a == right) | (b == right)
+            # Chipmunk lists arbiters in an order keyed by memory addresses: exactly
+            # rounded sums keep a run the same from one process to the next.
+            acc += (math.fsum(on_grain[on_floor, 1]), math.fsum(on_grain[on_wall, 1]),
+                    math.fsum(np.abs(on_grain[on_wall, 0])))
+            if keep is not None:
+                n = rec[:, 2:4]  # from a to b
+                jt = imp[:, 1] * n[:, 0] - imp[:, 0] * n[:, 1]  # the same seen from b
+                keep.append((a.copy(), b.copy(), -(imp * n).sum(axis=1), jt))
+        return acc / (steps * DT)
+
+    def mobilisation(self, forces: np.ndarray) -> float:
+        """Wall friction over its Coulomb limit; 1 where the limit is 0."""
+        limit = self.tan_phi * forces[2]
+        return float(forces[1] / limit) if limit > 0.0 else 1.0
+
+    def slide(self, speed: float) -> None:
+        """Move both walls' surfaces upward at ``speed``, m/s: they drag the grains up."""
+        for wall in self.walls:
+            wall.surface_velocity = (0.0, speed)
+
+    def settle(self, keep: bool) -> tuple[np.ndarray, bool, list]:
+        """Run blocks until the settling rule holds; mean forces over the last window.
+
+        A window only holds blocks that start and end below ``KE_TOL``, so the landing
+        of the last row never enters it. Also returns the window's contacts if ``keep``.
+        """
+        window: deque = deque(maxlen=WINDOW)
+        recent: deque = deque(maxlen=WINDOW)  # reported if the rule is never met
+        quiet = ok = False
+        for _ in range(SETTLE_BLOCKS):
+            rec: list | None = [] if keep else None
+            recent.append((self.block(BLOCK, rec), rec))
+            if quiet:
+                window.append(recent[-1])
+            quiet = self.kinetic_energy() < KE_TOL
+            if not quiet:
+                window.clear()
+            elif len(window) == WINDOW:
+                base = np.array([w[0][0] for w in window])
+                if ok := base.max() - base.min() <= FORCE_TOL * abs(base.mean()):
+                    break
+        chosen = window if ok else recent
+        return (np.mean([w[0] for w in chosen], axis=0), ok,
+                [s for w in chosen for s in w[1] or ()])
+
+    def contacts(self, steps: list) -> dict[str, np.ndarray]:
+        """Contacts averaged over ``steps`` (from ``block(keep=...)``), as in DemRun."""
+        a, b = (self.index(np.concatenate([s[k] for s in steps])) for k in (0, 1))
+        jn, jt = (np.concatenate([s[k] for s in steps]) for k in (2, 3))
+        grains = (a >= 0) & (b >= 0)  # else the static end is the negative one
+        first = np.where(grains, np.minimum(a, b), np.maximum(a, b))
+        other = np.where(grains, np.maximum(a, b), np.minimum(a, b))
+        pair = first * (self.count + 3) + (other + 3)
+        # Stable by pair, each pair's steps in time order: sums independent of the
+        # order of arbiters within a step.
+        order = np.argsort(pair, kind="stable")
+        keys, inverse = np.unique(pair[order], return_inverse=True)
+        scale = 1.0 / (len(steps) * DT)
+        normal = np.bincount(inverse, weights=jn[order], minlength=keys.size) * scale
+        tangential = np.bincount(inverse, weights=jt[order], minlength=keys.size) * scale
+        touching = normal > 0.0
+        i, j = keys[touching] // (self.count + 3), keys[touching] % (self.count + 3) - 3
+        pos = self.state()[0]
+        x0, y0 = pos[i, 0], pos[i, 1]
+        x1 = np.select([j >= 0, j == _LEFT, j == _RIGHT],
+                       [pos[np.maximum(j, 0), 0], 0.0, self.column.width], x0)
+        y1 = np.where(j >= 0, pos[np.maximum(j, 0), 1], np.where(j == _FLOOR, 0.0, y0))
+        kind = np.select([j >= 0, j == _FLOOR], [0, 2], 1).astype(np.int8)
+        return {"x0": x0, "y0": y0, "x1": x1, "y1": y1, "normal": normal[touching],
+                "tangential": tangential[touching], "kind": kind}
+
+
+def _check_fills(column: Column2D, fills: Sequence[int] | None) -> np.ndarray:
+    n = column.layers
+    if fills is None:
+        spread = np.round(np.linspace(n / DEFAULT_FILLS, n, DEFAULT_FILLS))
+        return np.unique(spread.astype(int).clip(1, n))
+    if isinstance(fills, str | bytes) or not isinstance(fills, Sequence | np.ndarray):
+        raise TypeError(f"fills must be a sequence of layer counts in [1, {n}]; got {fills!r}")
+    out = np.array([check_int(f"fills[{i}]", v, 1, n) for i, v in enumerate(fills)], dtype=int)
+    if out.size == 0 or np.any(np.diff(out) <= 0):
+        raise ValueError(f"fills must be strictly increasing layer counts in [1, {n}]; "
+                         f"got {list(out)}")
+    return out
+
+
+def simulate(column: Column2D, *, protocol: str = "mobilised",
+             fills: Sequence[int] | None = None,
+             progress: Callable[[float], None] | None = None) -> DemRun:
+    """Pour ``column`` as discs and measure its base load at each fill.
+
+    Parameters
+    ----------
+    column : Column2D
+        The column: m, layers, phi and eps (degrees), r_m, spread, seed, density,
+        thickness, g (> 0 here). At most ``MAX_DISCS`` discs (m and layers set it).
+    protocol : {"poured", "mobilised"}
+        Wall friction as the pour leaves it, or fully mobilised by sliding the walls
+        upward relative to the grains (the state the paper's eq. 4 assumes).
+    fills : sequence of int, optional
+        Rows poured at each measurement, strictly increasing in [1, column.layers];
+        default ``DEFAULT_FILLS`` counts evenly spread, ending at column.layers.
+    progress : callable, optional
+        Called with the fraction of fills done, in [0, 1], after each fill. An exception
+        it raises (to interrupt) propagates: no partial run is returned.
+
+    Returns
+    -------
+    DemRun
+        Forces per fill, the contacts and discs at the last fill. Settling rule and
+        numerics: module docstring.
+    """
+    if not isinstance(column, Column2D):
+        raise TypeError(f"column must be a Column2D; got {type(column).__name__}")
+    protocol = check_choice("protocol", protocol, PROTOCOLS)
+    if column.g <= 0.0:
+        raise ValueError(f"column.g must be above 0 m/s^2 for grains to settle; got {column.g:g}")
+    discs = int(column.counts.sum())
+    if discs > MAX_DISCS:
+        raise ValueError(f"column holds {discs} discs (m = {column.m}, layers = "
+                         f"{column.layers}); simulate() takes at most MAX_DISCS = {MAX_DISCS}")
+    fills = _check_fills(column, fills)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress must be a callable or None; got {type(progress).__name__}")
+    start = time.perf_counter()
+    pile = _Pile(column)
+    speed = SLIDE_SPEED * math.sqrt(column.g * column.r_m)
+    rows = []  # base load, wall friction, weight, mobilisation, height, settled per fill
+    for n, fill in enumerate(fills):
+        while pile.rows < fill:
+            pile.add_row()
+            for _ in range(ROW_STEPS):
+                pile.space.step(DT)
+        last = n == len(fills) - 1
+        forces, ok, steps = pile.settle(keep=last and protocol == "poured")
+        if protocol == "mobilised":
+            pile.slide(speed)
+            for count in range(1, SLIDE_BLOCKS + 1):
+                mobilised = pile.mobilisation(pile.block(BLOCK)) >= MOBILISED
+                if mobilised and count >= SLIDE_MIN_BLOCKS:
+                    break
+            steps = []
+            forces = np.mean([pile.block(BLOCK, steps if last else None)
+                              for _ in range(MEASURE_BLOCKS)], axis=0)
+            pile.slide(0.0)
+            ok = ok and pile.mobilisation(forces) >= MOBILISED
+        rows.append((forces[0], forces[1], pile.weight, pile.mobilisation(forces), pile.top(),
+                     ok))
+        if progress is not None:
+            progress((n + 1) / len(fills))
+    base, wall, weight, mobilisation, height, settled = np.array(rows, dtype=float).T
+    pos = pile.state()[0]
+    return DemRun(
+        column=column, protocol=protocol, fills=_frozen(fills), base_load=_frozen(base),
+        weight=_frozen(weight), wall_friction=_frozen(wall),
+        residual=_frozen((base + wall - weight) / weight), layer_weight=_frozen(weight / fills),
+        mobilisation=_frozen(mobilisation), height=_frozen(height),
+        settled=_frozen(settled.astype(bool)),
+        seconds=time.perf_counter() - start,
+        contacts={k: _frozen(v) for k, v in pile.contacts(steps).items()},
+        discs={"x": _frozen(pos[:, 0]), "y": _frozen(pos[:, 1]),
+               "radius": _frozen(pile.radii[: pile.count])},
+    )
