@@ -13,7 +13,7 @@ radii) poured and mobilised, and prints:
   saturates: the base load added per row over a row's weight, and the saturated loads
   (the network's from 20 000 layers) with the rows it takes to reach 90 % of them.
 
-    python benchmarks/dem.py           # about two minutes on two cores
+    python benchmarks/dem.py           # about a minute on two cores
     python benchmarks/dem.py --quick   # the default scene only
 
 A benchmark, not a test: it asserts nothing, it prints.
