@@ -51,9 +51,9 @@ Chipmunk's contacts are rigid and its iterative solver leaves them slightly comp
 still pile creeps and slowly loads its walls, so the poured base load depends on the
 solver and on waiting (0.73 to 0.95 of the weight, default scene at 60 rows, over dt =
 0.25..2 ms and 10..40 iterations). The mobilised state much less: 0.53-0.58 of the
-weight over the same settings (0.45-0.50 where too few iterations per step let the
-walls stick and slip); seeds spread it by +-0.02. Frictionless discs (eps = 0) roll on
-a sliding wall instead of rubbing on it, so their wall friction stays far from its limit.
+weight with dt = 1..2 ms or 40 iterations, 0.45-0.50 with dt <= 0.5 ms and 10..20
+iterations; seeds spread it by +-0.02. Frictionless discs (eps = 0) roll on a sliding
+wall instead of rubbing on it, so their wall friction stays far from its limit.
 """
 
 from __future__ import annotations
