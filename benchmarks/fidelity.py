@@ -5,7 +5,9 @@ For each scene (the paper's example, a wide column m = 40, a deep one, a point l
 its time (median of repeats) and its error against a reference: the network itself for
 equal radii, an ensemble of 10 000 packings (seeds disjoint from the level's) where radii
 spread. Errors are on the whole curve (largest deviation over the reference's largest
-pressure) and on the saturation value (mean over the deepest 10 % of layers). Janssen
+pressure) and on the saturation value (mean over the deepest 10 % of layers). That is
+accuracy against the model; ``benchmarks/ladder.py`` then measures every 2-D level
+against real grains, a discrete-element simulation of the same column. Janssen
 appears twice: with Jaky's K and with the K fitted to the reference, the best the
 continuum can do. Then the speed targets, the peak memory of the two network modes at
 1e5 layers, and the digits left near theta + eps = 90 degrees.
@@ -14,7 +16,7 @@ Writes ``assets/fidelity.md`` (the tables, with the date and the machine) and
 ``assets/fidelity.png`` (error against time, drawn with Bokeh and rendered to PNG by
 Debian's Chromium through Playwright).
 
-    python benchmarks/fidelity.py           # about two minutes on two cores
+    python benchmarks/fidelity.py           # about ten minutes on two cores (the DEM)
     python benchmarks/fidelity.py --quick   # a smoke run: fewer repeats, writes nothing
 
 A benchmark, not a test: it asserts nothing, it prints.
@@ -37,6 +39,7 @@ import tracemalloc
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import ladder
 import numpy as np
 
 from granpack import Column2D, MeanField3D, base_curve, solve_network
@@ -483,6 +486,9 @@ def main(argv: list[str] | None = None) -> int:
     print("\ntargets")
     for what, target, measured, met in target_rows:
         print(f"  {what:66s} {target:>16s}  {measured:32s} {'met' if met else 'NOT MET'}")
+    dem = ladder.ladder(args.quick)
+    print("\nagainst real grains: every 2-D level against the seed mean of a mobilised DEM")
+    print("\n".join(ladder.report(dem)))
     mem = memory(100_000)
     print("\npeak memory, m = 10")
     for name, peak, kept, per_layer in mem:
@@ -498,6 +504,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         return 0
     text = markdown(info, all_rows, infos, target_rows, mem, digits, three_d, args.quick)
+    text += "\n".join(ladder.markdown(dem)) + "\n"
     (ASSETS / "fidelity.md").write_text(text, encoding="utf-8")
     plot(all_rows, infos, ASSETS / "fidelity.png", info)
     print(f"\nwrote {ASSETS / 'fidelity.md'} and {ASSETS / 'fidelity.png'}")
