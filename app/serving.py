@@ -25,7 +25,7 @@ import logging
 import sys
 import weakref
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import panel as pn
 from bokeh.document import Document
@@ -35,6 +35,9 @@ from tornado.ioloop import IOLoop
 
 from .background import JobRunner
 from .panel_workarounds import forget_links, on_refused_patch
+
+if TYPE_CHECKING:
+    from .explorer import Explorer
 
 log = logging.getLogger("granpack.serving")
 if not log.handlers:  # ``panel serve`` configures only Bokeh's own logger
@@ -97,7 +100,7 @@ def schedule_on(doc: Document) -> Callable[[Callable[[], None]], None]:
     return schedule
 
 
-def attach(explorer: Any, page: pn.viewable.Viewable | None = None,
+def attach(explorer: Explorer, page: pn.viewable.Viewable | None = None,
            on_refused: Callable[[Model, str, object], None] | None = None,
            doc: Document | None = None) -> None:
     """Tie ``explorer`` and its ``page`` to the served session of ``doc`` (default: the

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import granpack
+from app import app_hooks
 from app.scene import Scene
 from app.solution import Solution
 from app.solve import Solver, column_of, ensemble_job, refusal
@@ -58,6 +59,13 @@ def test_the_solution_holds_granpacks_numbers(changes):
         assert got.at_pressure == want.at_pressure
     assert solution.scene == values
     assert solution.query.startswith("phi=")
+
+
+def test_the_janssen_curve_is_hydrostatic_without_friction():
+    values = scene(m=8, layers=30, phi=0.0, eps=10.0, spread=0.2, seed=3, load="uniform",
+                   magnitude=5.0)
+    curves = Solver().solve(values).curves
+    np.testing.assert_allclose(curves.janssen, curves.network, rtol=1e-12)
 
 
 def test_the_packing_is_the_columns_own():
@@ -175,3 +183,10 @@ def test_only_solve_calls_granpack():
         for use in _granpack_uses(path):
             constant = use.rpartition(".")[2].isupper()
             assert constant or use in types, f"{path.relative_to(APP)} uses granpack's {use}"
+
+
+def test_the_server_warms_the_model_before_the_first_tab(monkeypatch):
+    solved = []
+    monkeypatch.setattr(Solver, "solve", lambda self, scene: solved.append(scene.values()))
+    app_hooks.on_server_loaded(None)
+    assert solved == [Scene().values()]

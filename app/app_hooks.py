@@ -1,0 +1,15 @@
+"""Bokeh's server hooks for ``panel serve app``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .scene import Scene
+from .solve import Solver
+
+
+def on_server_loaded(server_context: Any) -> None:
+    """Solve the default scene once before the first tab opens: granpack's compiled
+    sweep loads on its first call (0.2 to 0.5 s), which would otherwise fall on the
+    first student's first picture."""
+    Solver().solve(Scene())
