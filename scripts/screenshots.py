@@ -1,0 +1,126 @@
+"""Make the README's pictures of the explorer: run on purpose, never by the tests.
+
+Serves the explorer as ``panel serve app`` does (on a free port of 127.0.0.1), opens it
+in Debian's Chromium at 1366 x 768 (a classroom projector), and writes
+
+* ``explorer.png``: the paper's Fig. 3c (the preset button), and
+* ``explorer-refused.png``: eps = 40 typed in, refused with the model's reason,
+
+to ``assets/`` (or ``--out``). From the repository root:
+
+    python scripts/screenshots.py [--out assets]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+VIEWPORT = {"width": 1366, "height": 768}
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu",
+                 "--disable-background-networking"]
+WAIT_MS = 60_000
+#: The page has drawn once the status bar's source counts a picture.
+DRAWN = ("() => window.Bokeh && Bokeh.documents.length > 0 && "
+         "Bokeh.documents[0].get_model_by_name('status').data.redraw[0] > 0")
+REDRAWN = ("(before) => Bokeh.documents[0].get_model_by_name('status')"
+           ".data.redraw[0] > before")
+REDRAWS = "() => Bokeh.documents[0].get_model_by_name('status').data.redraw[0]"
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def serve(port: int, log: Path) -> subprocess.Popen:
+    """``panel serve app`` on ``port``, once it answers."""
+    with log.open("wb") as out:
+        server = subprocess.Popen(
+            [sys.executable, "-m", "panel", "serve", "app", "--port", str(port),
+             "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}"],
+            cwd=ROOT, stdout=out, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if server.poll() is not None:
+            raise RuntimeError(f"panel serve stopped:\n{log.read_text()[-2000:]}")
+        try:  # a static file: asking for the app would open a session
+            urllib.request.urlopen(f"http://127.0.0.1:{port}/static/js/bokeh.min.js",
+                                   timeout=2).close()
+            return server
+        except OSError:
+            time.sleep(0.3)
+    server.kill()
+    raise RuntimeError("panel serve did not answer within 60 s")
+
+
+def shoot(url: str, out: Path) -> list[Path]:
+    """Take the two pictures of the explorer at ``url`` into ``out``."""
+    from playwright.sync_api import sync_playwright
+
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        sys.exit("Debian's chromium is needed: apt-get install chromium")
+    written = []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport=VIEWPORT)
+            page.set_default_timeout(WAIT_MS)
+            page.goto(url)
+            page.wait_for_function(DRAWN)
+            before = page.evaluate(REDRAWS)
+            page.locator(".preset-fig3c button").click()
+            page.wait_for_function(REDRAWN, arg=before)
+            page.locator(".notice-caption", has_text="Fig. 3c").wait_for()
+            page.mouse.move(5, VIEWPORT["height"] - 10)  # no tooltip on the picture
+            page.wait_for_timeout(500)
+            written.append(out / "explorer.png")
+            page.screenshot(path=str(written[-1]))
+            page.close()
+
+            page = browser.new_page(viewport=VIEWPORT)
+            page.set_default_timeout(WAIT_MS)
+            page.goto(url)
+            page.wait_for_function(DRAWN)
+            box = page.locator(".control-eps input")
+            box.fill("40")
+            box.press("Enter")
+            page.locator(".notice-refused").wait_for()
+            page.mouse.move(5, VIEWPORT["height"] - 10)
+            page.wait_for_timeout(500)
+            written.append(out / "explorer-refused.png")
+            page.screenshot(path=str(written[-1]))
+        finally:
+            browser.close()
+    return written
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=ROOT / "assets",
+                        help="folder to write the pictures to (default: assets/)")
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    port = free_port()
+    log = Path(tempfile.mkdtemp(prefix="granpack-screenshots-")) / "server.log"
+    server = serve(port, log)
+    try:
+        for path in shoot(f"http://127.0.0.1:{port}/app", args.out):
+            print(path)
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
+if __name__ == "__main__":
+    main()
