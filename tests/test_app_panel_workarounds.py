@@ -11,6 +11,7 @@ import asyncio
 import gc
 import logging
 import weakref
+from concurrent.futures import ThreadPoolExecutor
 
 import panel as pn
 import pytest
@@ -152,7 +153,10 @@ def test_bokeh_raises_a_value_of_the_wrong_type_in_a_patch_and_the_guard_tells(m
             finally:
                 session.destroy()
 
-        asyncio.run(apply())
+        # A loop of its own, on a thread of its own: the browser tests' driver holds a
+        # running loop on this thread for the whole session.
+        with ThreadPoolExecutor(1) as pool:
+            pool.submit(asyncio.run, apply()).result()
         return later, told, slider
 
     later, told, _ = refuse(original)
