@@ -17,13 +17,20 @@ from typing import Any
 
 import param
 
+from granpack.dem import DemRun
+
+from . import solve
 from .background import JobRunner
+from .dem_runner import DemRunner
 from .scene import EnsembleSettings, Scene, check_ensemble, fmt, load_presets
 from .solution import EnsembleCurve, Solution
 from .solve import Solver
 from .views import Views
 
 SETTINGS = EnsembleSettings.names()
+#: The settings each side computation follows.
+ENSEMBLE_SETTINGS = ("ensemble", "packings")
+DEM_SETTINGS = ("dem", "protocol")
 
 
 class Explorer(param.Parameterized):
@@ -37,6 +44,9 @@ class Explorer(param.Parameterized):
     drawn = param.Dict({}, doc="The scene the picture on screen was drawn with.")
     progress = param.Integer(0, bounds=(0, 100), doc="Share of the ensemble's packings "
                                                      "solved so far, percent.")
+    dem_progress = param.Integer(0, bounds=(0, 100), doc="Share of the DEM's fills done, "
+                                                         "percent; 100 once it is shown.")
+    dem_running = param.Boolean(False, doc="Whether a DEM of the scene is on its way.")
 
     def __init__(self, scene: Scene | None = None, views: Views | None = None,
                  solver: Solver | None = None, **params: Any) -> None:
@@ -48,6 +58,12 @@ class Explorer(param.Parameterized):
         self.presets = load_presets()
         #: Inline until ``serving.attach`` moves it onto the shared workers of a session.
         self.runner = JobRunner()
+        #: Inline until the page moves it onto the room's DEM worker process.
+        self.dem_runner = DemRunner()
+        self._dem_run: DemRun | None = None
+        #: The last fitted points: (fills, base load N, source, loaded), refitted when
+        #: the scene's column changes.
+        self._fit_points: tuple | None = None
         self._preset: dict[str, Any] | None = None
         self._reverting = False
         self.good = self.scene.values()
@@ -80,8 +96,10 @@ class Explorer(param.Parameterized):
     def release(self) -> None:
         """Let go of every array: the session is gone. Stops its ensemble at once."""
         self.runner.cancel()
+        self.dem_runner.cancel()
         self.solver.release()
         self.solution = None
+        self._dem_run = None
 
     def apply_preset(self, key: str) -> None:
         """Show one of the paper's figures: the preset's scene over the defaults."""
@@ -111,6 +129,7 @@ class Explorer(param.Parameterized):
             self.caption = ""
         self._draw(solution)
         self._start_ensemble()
+        self._start_dem()
 
     def _refuse(self, values: dict[str, Any], exc: Exception) -> None:
         changed = [n for n in values if values[n] != self.good[n]]
@@ -143,7 +162,11 @@ class Explorer(param.Parameterized):
     # -- the ensemble (fidelity level 4), only while its switch is on --------------------
 
     def _settings_changed(self, *events: param.parameterized.Event) -> None:
-        self._start_ensemble()
+        names = {e.name for e in events}
+        if names & set(ENSEMBLE_SETTINGS):
+            self._start_ensemble()
+        if names & set(DEM_SETTINGS):
+            self._start_dem()
 
     def _start_ensemble(self) -> None:
         """Solve the ensemble of the scene on screen, superseding any older one; or drop
@@ -179,3 +202,103 @@ class Explorer(param.Parameterized):
     def _ensemble_refused(self, exc: Exception) -> None:
         self.message = f"Ensemble refused: {exc}."
         self._show_ensemble(None)
+
+    # -- real grains: the DEM of the scene on screen, only while its switch is on ----------
+
+    def _start_dem(self) -> None:
+        """Run (or take from the room's cache) the DEM of the scene on screen, superseding
+        any older one; or drop it if its switch is off."""
+        self._dem_run = None
+        self.dem_progress = 0
+        if self.solution is None:
+            return
+        if not self.settings.dem:
+            self.dem_runner.cancel()
+            self.dem_running = False
+            self._show_dem()
+            return
+        reason = solve.dem_refusal(self.good)
+        if reason is not None:
+            self.dem_runner.cancel()
+            self.dem_running = False
+            self.message = f"Real grains refused: {reason}."
+            self._show_dem()
+            return
+        self._show_dem()  # the old scene's DEM is gone from the picture at once
+        self.dem_running = True
+        self.dem_runner.start(self.good, self.settings.protocol, self._dem_progressed,
+                              self._dem_arrived, self._dem_refused)
+
+    def _dem_progressed(self, fraction: float) -> None:
+        self.dem_progress = min(99, int(100 * fraction))
+
+    def _dem_arrived(self, run: DemRun) -> None:
+        self._dem_run = run
+        self.dem_running = False
+        self.dem_progress = 100
+        self._show_dem()
+
+    def _dem_refused(self, exc: Exception) -> None:
+        self.dem_running = False
+        self.message = f"Real grains refused: {exc}."
+
+    def _show_dem(self) -> None:
+        """Put the DEM run (or none) into the solution on screen, the two force maps on
+        one colour scale and P(f) with the DEM's beside the model's."""
+        solution = self.solution
+        if solution is None:
+            return
+        run = self._dem_run
+        if run is None and solution.dem is None:
+            return
+        contacts = solution.contacts
+        if run is None:
+            dem = None
+            contacts = replace(contacts, shared_max=None)
+        else:
+            dem = solve.dem_curve(run, solution)
+            contacts = replace(contacts, shared_max=dem.contacts.f_max)
+        distribution = solve.distribution_of(contacts.forces,
+                                             None if dem is None else dem.contacts)
+        self._redraw(replace(solution, dem=dem, contacts=contacts,
+                             distribution=distribution))
+
+    # -- effective parameters: the network fitted to the DEM or to a file ----------------
+
+    def fit_dem(self) -> bool:
+        """Fit the network to the DEM on screen; False (with a message) if there is none."""
+        run = self._dem_run
+        if run is None or self.solution is None or self.solution.dem is None:
+            self.message = "Fit: run the real grains (DEM) first."
+            return False
+        dem = self.solution.dem
+        source = f"the DEM ({solve.PROTOCOL_WORDS[dem.protocol]})"
+        return self._fit(run.fills, run.base_load, source, loaded=False)
+
+    def fit_file(self, text: str, name: str) -> bool:
+        """Fit the network to a curve file's text; a malformed file leaves all as it was
+        and says, in granpack's words, which line and column is wrong."""
+        try:
+            fills, load = solve.read_curve(text, self.good)
+        except (TypeError, ValueError) as exc:
+            self.message = f"Refused {name}: {exc}. The picture is as it was."
+            return False
+        return self._fit(fills, load, name, loaded=True)
+
+    def clear_fit(self) -> None:
+        self._fit_points = None
+        if self.solution is not None and self.solution.fit is not None:
+            self._redraw(replace(self.solution, fit=None))
+
+    def _fit(self, fills: object, load: object, source: str, loaded: bool) -> bool:
+        vary = ("phi", "eps") if self.settings.fit_eps else ("phi",)
+        try:
+            fit = solve.fit_curve(self.good, fills, load, source, vary, loaded)
+        except (TypeError, ValueError) as exc:  # ModelLimitError is a ValueError
+            self.message = f"Fit refused: {exc}. The picture is as it was."
+            return False
+        assert self.solution is not None
+        self._fit_points = (fills, load, source, loaded)
+        self.message = ""
+        self._redraw(replace(self.solution, fit=fit))
+        return True

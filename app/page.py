@@ -19,6 +19,7 @@ import param
 from bokeh.model import Model
 
 from . import serving
+from .dem_runner import DemRunner
 from .explorer import Explorer
 from .panel_workarounds import (
     Live,
@@ -53,10 +54,12 @@ CONTROLS = {
     "load": "buttons", "magnitude": "slider", "spread": "slider", "seed": "number",
     "r_ratio": "slider", "compare": "buttons",
     "ensemble": "checkbox", "packings": "slider",
+    "dem": "checkbox", "protocol": "buttons", "fit_eps": "checkbox",
 }
 #: Button labels of the choices, label -> value.
 CHOICES = {"load": {"none": "none", "uniform": "uniform", "point": "point"},
-           "compare": {"none": "none", "other loads": "loads", "other widths": "widths"}}
+           "compare": {"none": "none", "other loads": "loads", "other widths": "widths"},
+           "protocol": {"mobilised": "mobilised", "as poured": "poured"}}
 
 
 def control(owner: param.Parameterized, name: str) -> pn.widgets.Widget:
@@ -206,9 +209,81 @@ def _sidebar(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) -> pn.Co
 
     explorer.param.watch(follow, "progress")
     explorer.settings.param.watch(follow, "ensemble")
-    items.append(progress)
+    items.insert(list(CONTROLS).index("dem"), progress)
+    # The DEM's progress, shown while it runs, right under its switch.
+    dem_progress = pn.indicators.Progress(value=0, max=100, visible=False, height=16,
+                                          sizing_mode="stretch_width", margin=(0, 10),
+                                          css_classes=["dem-progress"])
+
+    def follow_dem(*_: param.parameterized.Event) -> None:
+        dem_progress.value = explorer.dem_progress
+        dem_progress.visible = explorer.dem_running
+
+    explorer.param.watch(follow_dem, ["dem_progress", "dem_running"])
+    items.insert(list(CONTROLS).index("dem") + 2, dem_progress)
+    items += _fit_controls(explorer)
     return pn.Column(*items, width=330, scroll=True, sizing_mode="stretch_height",
-                     margin=(0, 6))
+                     margin=(0, 6), stylesheets=[SIDEBAR_CSS], css_classes=["sidebar"])
+
+
+def _fit_controls(explorer: Explorer) -> list[pn.viewable.Viewable]:
+    """Fit the network to the DEM on screen or to an uploaded curve file."""
+    common: dict[str, Any] = dict(stylesheets=[PROJECTOR_CSS], sizing_mode="stretch_width",
+                                  margin=(4, 10))
+    to_dem = pn.widgets.Button(label="Fit φ to the DEM", css_classes=["fit-dem"],
+                               color="primary", **common)
+    upload = pn.widgets.FileInput(accept=".csv,.txt", multiple=False,
+                                  css_classes=["fit-file"], **common)
+    clear = pn.widgets.Button(label="Clear the fit", css_classes=["fit-clear"], **common)
+
+    def fit_dem(event: param.parameterized.Event) -> None:
+        with pn.io.hold():
+            explorer.fit_dem()
+
+    def fit_file(event: param.parameterized.Event) -> None:
+        data = event.new
+        if not data:
+            return
+        text = data.decode("utf-8", "replace") if isinstance(data, bytes) else str(data)
+        with pn.io.hold():
+            explorer.fit_file(text, upload.filename or "the file")
+
+    def clear_fit(event: param.parameterized.Event) -> None:
+        with pn.io.hold():
+            explorer.clear_fit()
+
+    to_dem.on_click(fit_dem)
+    upload.param.watch(fit_file, "value")
+    clear.on_click(clear_fit)
+    label = pn.pane.HTML("<b>Fit to a curve file</b> (CSV: fill_layers or depth_m, and "
+                         "base_load_N or pressure_Pa)", styles={"font-size": "15px"},
+                         margin=(6, 10, 0, 10))
+    return [to_dem, label, upload, clear]
+
+
+def _limits_html(explorer: Explorer) -> str:
+    limits = explorer.solution.limits if explorer.solution is not None else {}
+    if not limits:
+        return ""
+    return ('<div class="limits" style="font-size:13px;color:#7a4b00;background:#fff8e6;'
+            'border:1px solid #f0d9a0;border-radius:4px;padding:2px 6px">'
+            f"This packing: θ from {limits['theta_min']:.1f}° to {limits['theta_max']:.1f}°, "
+            f"so the model takes ε below {limits['eps_max']:.1f}° and φ below "
+            f"{limits['phi_max']:.1f}°.</div>")
+
+
+def _limits(explorer: Explorer) -> pn.pane.HTML:
+    """The model's limits on ε and φ for the packing on screen, before they bite."""
+    pane = pn.pane.HTML(_limits_html(explorer), sizing_mode="stretch_width",
+                        margin=(0, 12, 6, 12), css_classes=["model-limits"])
+
+    def follow(*_: param.parameterized.Event) -> None:
+        text = _limits_html(explorer)
+        if pane.object != text:  # new text only when the packing's limits moved
+            pane.object = text
+
+    explorer.param.watch(follow, "drawn")
+    return pane
 
 
 def _header(explorer: Explorer) -> pn.Row:
@@ -263,12 +338,21 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
     if serving.session_document() is not None:
         pn.state.onload(shown.status.send_address)
 
-    pictures = pn.Row(shown.forcemap, pn.Column(shown.basecurve, shown.saturation,
-                                                sizing_mode="stretch_both"),
-                      sizing_mode="stretch_both")
+    plots = pn.Tabs(
+        ("Base pressure · Fig. 7", pn.Column(shown.basecurve, shown.fit, shown.saturation,
+                                             sizing_mode="stretch_both")),
+        ("Real grains (DEM)", shown.dem),
+        ("Force distribution P(f)", shown.distribution),
+        sizing_mode="stretch_both", dynamic=False, css_classes=["picture-tabs"],
+        stylesheets=[PROJECTOR_CSS],
+    )
+    pictures = pn.Row(shown.forcemap, plots, sizing_mode="stretch_both")
     main = pn.Column(notice, pictures, shown.status, sizing_mode="stretch_both")
     page = pn.Column(_header(explorer), pn.Row(sidebar, main, sizing_mode="stretch_both"),
                      sizing_mode="stretch_both", styles={"height": "100vh"})
     page.explorer = explorer  # for tests and benchmarks that drive the page
     serving.attach(explorer, page, on_refused=_guard(explorer, widgets))
+    doc = serving.session_document()
+    if doc is not None:  # the room's DEM worker process, its answers on this session
+        explorer.dem_runner = DemRunner(serving.schedule_on(doc))
     return page

@@ -172,8 +172,13 @@ class Scene(Bounded):
         doc="Load on each loaded top grain, counted in weights of one top grain: "
             "100 puts 100 grains' weight on it.",
     )
+    # The slider stops at 0.2: there 12 % of packings (m = 20) pull somewhere between
+    # 900 and 2800 layers, and from 0.3 every packing does, so most of a deep column
+    # would lie past the model. Typed values and links still reach granpack's 0.4,
+    # the part past the first tensile contact greyed.
     spread = param.Number(
-        0.05, bounds=(0.0, geometry.MAX_SPREAD), step=0.01, label="Radius spread",
+        0.05, bounds=(0.0, geometry.MAX_SPREAD), softbounds=(0.0, 0.2), step=0.01,
+        label="Radius spread",
         doc="Layer radii are r_m (1 − spread · u), u uniform in [0, 1), one draw per "
             "layer; 0 gives equal grains.",
     )
@@ -237,7 +242,8 @@ class Scene(Bounded):
 
 
 class EnsembleSettings(Bounded):
-    """Whether the base-pressure plot shows the ensemble of K packings (fidelity level 4)."""
+    """What the explorer computes beside the scene: the ensemble of K packings (fidelity
+    level 4), the DEM of real grains, and what a fit varies."""
 
     ensemble = param.Boolean(
         False, label="Ensemble of K packings",
@@ -248,6 +254,21 @@ class EnsembleSettings(Bounded):
         200, bounds=(2, MAX_ROOM_PACKINGS), softbounds=(2, MAX_ROOM_PACKINGS),
         label="Packings K",
         doc="Number of packings in the ensemble, each drawn with a seed of its own.",
+    )
+    dem = param.Boolean(
+        False, label="Real grains (DEM)",
+        doc="Pour the scene's column as discs (a 2-D discrete-element simulation, no top "
+            "load) and draw its contact forces and base pressures beside the model's. "
+            "Runs in the background, a few seconds to half a minute.",
+    )
+    protocol = param.Selector(
+        objects=["mobilised", "poured"], default="mobilised", label="DEM walls",
+        doc="mobilised: the walls slide up past the grains until their friction is "
+            "fully used, as the model assumes; poured: as the grains come to rest.",
+    )
+    fit_eps = param.Boolean(
+        False, label="Fit ε too",
+        doc="Fit the internal friction ε as well as the wall friction φ.",
     )
 
 

@@ -51,11 +51,15 @@ class ContactForces:
     forces: np.ndarray  # (rows, contacts), N: row i is under layer i
     top_loads: np.ndarray  # (grains of the top layer,), N: the external load on each
     tension: int  # contacts in tension
+    #: The largest force of the DEM's map drawn beside this one, N, or None: the two
+    #: maps then share one colour scale, force over the larger of the two.
+    shared_max: float | None = None
 
     @property
     def f_max(self) -> float:
-        """The largest contact force, N."""
-        return float(np.abs(self.forces).max())
+        """The largest contact force, N (of both maps, when they share a scale)."""
+        own = float(np.abs(self.forces).max())
+        return own if self.shared_max is None else max(own, self.shared_max)
 
 
 @dataclass(frozen=True)
@@ -68,6 +72,9 @@ class BaseCurves:
     janssen: np.ndarray
     saturation: float | None  # None: no saturation (no wall friction)
     compare: tuple[tuple[str, np.ndarray], ...] = ()
+    #: Layers from the top that hold with every contact compressive
+    #: (``Network2D.valid_layers``); below, the model no longer holds.
+    valid_layers: int | None = None
 
 
 @dataclass(frozen=True)
@@ -100,6 +107,8 @@ class EnsembleCurve:
     high: np.ndarray
     seconds: float
     tension: int  # packing rows holding a tensile contact
+    #: Fewest packings still valid at any depth (``Ensemble.valid_count``), or None.
+    fewest_valid: int | None = None
 
     @classmethod
     def waiting(cls, total: int) -> EnsembleCurve:
@@ -110,6 +119,87 @@ class EnsembleCurve:
     @property
     def complete(self) -> bool:
         return self.done == self.total
+
+
+@dataclass(frozen=True)
+class DemContacts:
+    """A DEM run's contacts and discs at its last fill, m and N, for a force map."""
+
+    x0: np.ndarray
+    y0: np.ndarray
+    x1: np.ndarray
+    y1: np.ndarray
+    normal: np.ndarray  # N, >= 0
+    kind: np.ndarray  # "grain-grain", "grain-wall", "grain-base"
+    disc_x: np.ndarray
+    disc_y: np.ndarray
+    disc_r: np.ndarray
+    width: float  # between the walls
+    top: float  # top of the highest disc
+
+    @property
+    def f_max(self) -> float:
+        return float(self.normal.max()) if self.normal.size else 0.0
+
+
+@dataclass(frozen=True)
+class DemCurve:
+    """Real grains: the base pressure of a 2-D DEM of the scene's column at each fill."""
+
+    protocol: str  # "mobilised" or "poured"
+    fills: np.ndarray  # layers poured at each measurement
+    pressure: np.ndarray  # Pa, on the same base area as the model's curve
+    settled: np.ndarray  # bool: the fill met the settling rule
+    contacts: DemContacts
+    seconds: float  # the run's own time, s
+    #: One line: how far the model's base load lies from the DEM's.
+    summary: str
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """P(f): contact forces over their mean at that depth, as a density, and references."""
+
+    edges: np.ndarray  # bin edges of the model's histogram, f
+    density: np.ndarray
+    spread: float  # standard deviation of f
+    dem_edges: np.ndarray | None  # the DEM's histogram, when a DEM run is shown
+    dem_density: np.ndarray | None
+    dem_spread: float | None
+    f: np.ndarray  # where the reference curves are drawn
+    q_model: np.ndarray  # 4 f exp(-2 f), Coppersmith et al. 1996
+    tail: np.ndarray  # 1.5 exp(-1.5 f), Mueth, Jaeger and Nagel 1998
+    note: str  # what the scene's P(f) shows, in words
+
+
+@dataclass(frozen=True)
+class FitCurve:
+    """The network fitted to a measured base-load curve (the DEM's or a file's)."""
+
+    source: str  # "DEM (mobilised walls)" or the file's name
+    layers: np.ndarray  # fills of the points
+    data: np.ndarray  # Pa
+    model_layers: np.ndarray  # the fitted network's curve, every layer
+    model: np.ndarray  # Pa
+    params: Mapping[str, float]  # degrees
+    stderr: Mapping[str, float] | None  # degrees; None when not determined
+    rms: float  # Pa
+    text: str  # the fitted values in words, with the effective-parameter note
+
+
+@dataclass(frozen=True)
+class SiloCurves:
+    """Vertical pressure against depth in a silo, m and Pa: the model (3-D mean field)
+    and Janssen with K from Jaky and from EN 1991-4, for one bulk solid and wall type."""
+
+    depth: np.ndarray
+    model: np.ndarray
+    janssen_jaky: np.ndarray
+    janssen_en: np.ndarray
+    #: The inputs as used, for the legend and the file: name -> value (SI, degrees).
+    inputs: Mapping[str, Any]
+    #: Each curve's limit for an endless fill, Pa: "model", "jaky", "en".
+    saturation: Mapping[str, float]
 
 
 @dataclass(frozen=True)
@@ -128,3 +218,9 @@ class Solution:
     seconds: float = 0.0
     #: The ensemble of K packings while its view is on (level 4), else None.
     ensemble: EnsembleCurve | None = None
+    #: Real grains: the DEM of the scene's column, once run, else None.
+    dem: DemCurve | None = None
+    #: P(f) of the scene's contact forces (and of the DEM's), else None.
+    distribution: Distribution | None = None
+    #: The network fitted to the DEM or to an uploaded curve, else None.
+    fit: FitCurve | None = None

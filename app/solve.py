@@ -16,14 +16,17 @@ from __future__ import annotations
 
 import functools
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 from urllib.parse import urlencode
 
 import numpy as np
 
 import granpack
-from granpack import Column2D, MeanField3D, ModelLimitError, Network2D, data
+from granpack import Column2D, MeanField3D, ModelLimitError, Network2D, data, demstore
+from granpack.curvefile import read_curve_csv
+from granpack.dem import KINDS, DemRun, simulate
+from granpack.distribution import exponential_tail, q_model
 from granpack.ensemble import merge
 from granpack.loads import top_distribution, top_load
 from granpack.meanfield2d import meanfield_curve, meanfield_saturation
@@ -33,8 +36,12 @@ from .scene import Scene, check_drawable
 from .solution import (
     BaseCurves,
     ContactForces,
+    DemContacts,
+    DemCurve,
+    Distribution,
     EnsembleCurve,
     Experiment,
+    FitCurve,
     Packing,
     Solution,
 )
@@ -151,6 +158,7 @@ class Solver:
             scene=values, query=urlencode(Scene.query_of(values)), contacts=contacts,
             curves=curves, saturation=fig7, experiments=experiments(), timings=timings,
             seconds=time.perf_counter() - start,
+            distribution=distribution_of(network.forces, None),
         )
 
     def column(self, values: Mapping[str, Any]) -> Column2D:
@@ -226,7 +234,7 @@ class Solver:
         timings["Janssen"] = time.perf_counter() - start
         return BaseCurves(layers=np.arange(1, column.layers + 1), network=network.base_pressure,
                           meanfield=meanfield, janssen=janssen, saturation=sat,
-                          compare=tuple(compare))
+                          compare=tuple(compare), valid_layers=network.valid_layers)
 
 
 def chunk_size(column: Column2D) -> int:
@@ -262,4 +270,148 @@ def ensemble_job(column: Column2D, K: int, load: str,
         whole = parts[0]
         low, high = whole.band_pressure
         yield EnsembleCurve(done, K, whole.mean_pressure, low, high,
-                            time.perf_counter() - start, int(np.count_nonzero(whole.tension)))
+                            time.perf_counter() - start, int(np.count_nonzero(whole.tension)),
+                            int(whole.valid_count.min()))
+
+# -- real grains (DEM), P(f) and fits: what the explorer asks of granpack beyond a solve ---
+
+#: Discs of a DEM the explorer runs for a served room, at most (granpack takes 5000): a
+#: run costs about 8 ms of one core per disc (the default 630-disc column about 5 s per
+#: protocol), so 2000 discs stay under about 30 s, and the room's one DEM worker (see
+#: ``dem_runner``) is never held for minutes by one student.
+MAX_DEM_DISCS = 2000
+#: Where the reference curves of P(f) are drawn.
+DISTRIBUTION_F = np.linspace(0.0, 4.0, 161)
+#: The exponential tail's rate, Mueth, Jaeger and Nagel 1998.
+TAIL_BETA = 1.5
+PROTOCOL_WORDS = {"mobilised": "mobilised walls", "poured": "walls as poured"}
+
+
+def dem_refusal(values: Mapping[str, Any]) -> str | None:
+    """Why the explorer would not run the DEM of ``values``' column, or None."""
+    column = column_of(values)
+    discs = int(column.counts.sum())
+    if discs > MAX_DEM_DISCS:
+        return (f"the DEM runs columns of at most {MAX_DEM_DISCS:,} discs for a room (about "
+                f"30 s); this one holds {discs:,} (m = {column.m}, {column.layers} layers)")
+    return None
+
+
+def dem_key(values: Mapping[str, Any], protocol: str) -> tuple:
+    """What fixes the DEM of a scene: its column's parameters and the protocol."""
+    return demstore.key(column_of(values), protocol)
+
+
+def run_dem(values: Mapping[str, Any], protocol: str,
+            progress: Callable[[float], None] | None = None) -> DemRun:
+    """The DEM of the scene's column (no top load: the DEM pours grains only)."""
+    return simulate(column_of(values), protocol=protocol, progress=progress)
+
+
+def dem_bytes(values: Mapping[str, Any], protocol: str,
+              progress: Callable[[float], None] | None = None) -> bytes:
+    """:func:`run_dem` as the bytes of a saved run: exact, and cheap to send between
+    processes."""
+    return demstore.dumps(run_dem(values, protocol, progress))
+
+
+def dem_from_bytes(data: bytes) -> DemRun:
+    """The run of :func:`dem_bytes`."""
+    return demstore.loads(data)
+
+
+@functools.cache
+def reference_runs() -> dict[tuple, DemRun]:
+    """The presets' DEM runs shipped with granpack, by :func:`dem_key`."""
+    runs = (demstore.load_reference(name) for name in demstore.reference_names())
+    return {demstore.run_key(run): run for run in runs}
+
+
+def dem_curve(run: DemRun, solution: Solution) -> DemCurve:
+    """The DEM run as the views show it, with how far the model lies from it."""
+    c = run.contacts
+    kinds = np.asarray(KINDS)[np.asarray(c["kind"], dtype=np.int64)]
+    contacts = DemContacts(
+        x0=c["x0"], y0=c["y0"], x1=c["x1"], y1=c["y1"], normal=c["normal"], kind=kinds,
+        disc_x=run.discs["x"], disc_y=run.discs["y"], disc_r=run.discs["radius"],
+        width=run.column.width, top=float(run.height[-1]),
+    )
+    fill = int(run.fills[-1])
+    # The model under the DEM's load (none), at the DEM's last fill.
+    model = granpack.base_curve(run.column, "none", 0.0).base_pressure[fill - 1]
+    ratio = model / run.pressure[-1] if run.pressure[-1] > 0.0 else np.inf
+    words = PROTOCOL_WORDS[run.protocol]
+    summary = (f"At {fill} layers the model's base load is {ratio:.2g} times the DEM's "
+               f"({words}")
+    summary += ", no top load)." if solution.scene.get("load", "none") != "none" else ")."
+    if not run.settled.all():
+        summary += f" {int((~run.settled).sum())} of {run.fills.size} fills did not settle."
+    return DemCurve(protocol=run.protocol, fills=run.fills, pressure=run.pressure,
+                    settled=run.settled, contacts=contacts, seconds=run.seconds,
+                    summary=summary)
+
+
+def distribution_of(forces: np.ndarray, dem: DemContacts | None) -> Distribution | None:
+    """P(f) of a network's forces (its deepest half) and of a DEM's grain contacts."""
+    try:
+        model = granpack.force_distribution(forces)
+    except ValueError:  # a row whose mean force is not positive: no P(f) to show
+        return None
+    dem_edges = dem_density = dem_spread = None
+    if dem is not None:
+        source = _Contacts({"normal": dem.normal, "y0": dem.y0, "y1": dem.y1,
+                            "kind": dem.kind})
+        try:
+            d = granpack.force_distribution(source)
+            dem_edges, dem_density, dem_spread = d.edges, d.density, d.spread
+        except ValueError:
+            pass
+    lo, hi = float(model.f.min()), float(model.f.max())
+    note = (f"This scene: f from {lo:.2f} to {hi:.2f}, spread {model.spread:.2g}"
+            + (f"; the DEM's spread {dem_spread:.2g}." if dem_spread is not None else "."))
+    return Distribution(edges=model.edges, density=model.density, spread=model.spread,
+                        dem_edges=dem_edges, dem_density=dem_density, dem_spread=dem_spread,
+                        f=DISTRIBUTION_F, q_model=np.asarray(q_model(DISTRIBUTION_F)),
+                        tail=np.asarray(exponential_tail(DISTRIBUTION_F, TAIL_BETA)),
+                        note=note)
+
+
+class _Contacts:
+    """A DEM run's contacts, as ``force_distribution`` reads them."""
+
+    def __init__(self, contacts: Mapping[str, np.ndarray]) -> None:
+        self.contacts = contacts
+
+
+def read_curve(text: str, values: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """A curve file's points as (fills, base load N) on the scene's column; raises
+    granpack's ValueError naming the line and column of what is wrong."""
+    return read_curve_csv(text).fills_and_load(column_of(values))
+
+
+def fit_curve(values: Mapping[str, Any], fills: np.ndarray, base_load: np.ndarray,
+              source: str, vary: tuple[str, ...] = ("phi",),
+              loaded: bool = False) -> FitCurve:
+    """The network of the scene's column fitted to (fills, base load N): phi, or phi and
+    eps. ``loaded``: the points carry the scene's top load (a file), else none (the DEM)."""
+    column = column_of(values)
+    load = values["load"] if loaded else "none"
+    top = top_load_of(column, values) if loaded else 0.0
+    fit = granpack.fit_network(fills, base_load, column, vary=vary, load=load, top_load=top)
+    area = column.base_area
+    curve = granpack.base_curve(fit.model, load, top).base_pressure
+    names = {"phi": "φ", "eps": "ε"}
+    parts = []
+    for name, value in fit.params.items():
+        err = f" ± {fit.stderr[name]:.2g}" if fit.stderr is not None else ""
+        parts.append(f"{names[name]} = {value:.1f}{err}°")
+    text = (f"Fitted to {source}: {', '.join(parts)} (the scene's {names['phi']} = "
+            f"{values['phi']:g}°, {names['eps']} = {values['eps']:g}°), rms "
+            f"{fit.rms / area:,.0f} Pa.")
+    if not fit.determined:
+        text += " The data fix only a combination of the angles, not each one."
+    return FitCurve(source=source, layers=np.asarray(fit.x, dtype=float),
+                    data=np.asarray(fit.data) / area,
+                    model_layers=np.arange(1, curve.size + 1), model=curve,
+                    params=dict(fit.params), stderr=None if fit.stderr is None
+                    else dict(fit.stderr), rms=fit.rms / area, text=text)

@@ -176,7 +176,7 @@ def _granpack_uses(path: Path) -> list[str]:
 
 def test_only_solve_calls_granpack():
     """Elsewhere the app reads granpack's constants and names its result types, no more."""
-    types = {"SaturationView"}
+    types = {"SaturationView", "DemRun"}
     for path in sorted(APP.rglob("*.py")):
         if path.name == "solve.py":
             continue

@@ -1,0 +1,208 @@
+"""Real grains off the event loop: the DEM of a scene in a worker process, with progress.
+
+A DEM run holds a core for seconds of pure Python (pymunk), and a thread would hold the
+server's GIL with it, so every redraw of the room would wait. :class:`DemRunner` sends
+the run to a worker PROCESS instead: one process (the "spawn" context, so that it does not
+inherit the server's threads) shared by every session of the server, so a room asking for
+DEMs at once queues them one at a time rather than taking both cores from the redraws.
+Progress comes back through a multiprocessing Manager's queue, read by a small watcher
+thread, and reaches the session's document thread through ``schedule`` as the ensemble's
+results do (``background.py``).
+
+A newer request supersedes an older one: the older one's cancel flag is set, its worker
+stops at its next fill (``simulate``'s progress callback raises) or before it starts if
+still queued, and whatever it still sends is dropped. Finished runs are kept in a cache
+shared by the room, keyed by the column's parameters and the protocol (``solve.dem_key``),
+seeded with the presets' runs shipped with granpack, so a class sees those at once.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import queue
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Mapping
+from concurrent.futures import Future, ProcessPoolExecutor
+from multiprocessing.managers import SyncManager
+from typing import Any
+
+from granpack.dem import DemRun
+
+from . import solve
+
+#: Finished runs kept for the room: a run of 2000 discs holds under 1 MB.
+CACHE_SIZE = 64
+#: Seconds between two looks of the watcher at a run's progress.
+POLL = 0.1
+
+Schedule = Callable[[Callable[[], None]], None]
+
+_lock = threading.Lock()
+_pool: ProcessPoolExecutor | None = None
+_manager: SyncManager | None = None
+_cache: OrderedDict[tuple, DemRun] = OrderedDict()
+
+
+class Superseded(Exception):
+    """Raised in the worker to stop a run nobody waits for any more."""
+
+
+def shared_pool() -> tuple[ProcessPoolExecutor, SyncManager]:
+    """The room's one DEM worker process and the manager its progress goes through."""
+    global _pool, _manager
+    with _lock:
+        if _pool is None or _manager is None:
+            context = multiprocessing.get_context("spawn")
+            _manager = context.Manager()
+            _pool = ProcessPoolExecutor(1, mp_context=context)
+        return _pool, _manager
+
+
+def shutdown() -> None:
+    """Stop the worker and the manager (tests; a server stops them when it exits)."""
+    global _pool, _manager
+    with _lock:
+        if _pool is not None:
+            _pool.shutdown(wait=True, cancel_futures=True)
+        if _manager is not None:
+            _manager.shutdown()
+        _pool = _manager = None
+
+
+def cached(key: tuple) -> DemRun | None:
+    """The room's run of ``key`` (``solve.dem_key``), a shipped one included, or None."""
+    with _lock:
+        run = _cache.get(key)
+        if run is not None:
+            _cache.move_to_end(key)
+            return run
+    return solve.reference_runs().get(key)
+
+
+def remember(key: tuple, run: DemRun) -> None:
+    with _lock:
+        _cache[key] = run
+        _cache.move_to_end(key)
+        while len(_cache) > CACHE_SIZE:
+            _cache.popitem(last=False)
+
+
+def clear_cache() -> None:
+    with _lock:
+        _cache.clear()
+
+
+def _work(values: Mapping[str, Any], protocol: str, cancelled: Any, progress: Any) -> bytes:
+    """In the worker process: the run, as demstore bytes (exact, and cheap to pickle)."""
+    if cancelled.is_set():
+        raise Superseded()
+
+    def report(fraction: float) -> None:
+        progress.put(fraction)
+        if cancelled.is_set():
+            raise Superseded()
+
+    return solve.dem_bytes(values, protocol, report)
+
+
+def _inline(callback: Callable[[], None]) -> None:
+    callback()
+
+
+class DemRunner:
+    """One session's DEM requests; a newer one supersedes the older.
+
+    ``schedule`` runs a callback on the session's document thread; None runs the DEM at
+    once in the calling thread (no server: tests, notebooks).
+    """
+
+    def __init__(self, schedule: Schedule | None = None) -> None:
+        self._schedule = schedule
+        self._lock = threading.Lock()
+        self.generation = 0
+        self._cancelled: Any = None
+        #: Runs started (a cached answer starts none).
+        self.runs = 0
+
+    def start(self, values: Mapping[str, Any], protocol: str,
+              on_progress: Callable[[float], None], on_result: Callable[[DemRun], None],
+              on_error: Callable[[Exception], None]) -> int:
+        """Run the DEM of ``values``' column, superseding any older request.
+
+        The callbacks run on the document thread, only while this request is the newest:
+        ``on_progress`` with the fraction of fills done, ``on_result`` with the run,
+        ``on_error`` with what the model refused. Returns the request's generation.
+        """
+        generation = self.cancel()
+        key = solve.dem_key(values, protocol)
+        run = cached(key)
+        if run is not None:
+            self._deliver(generation, lambda: on_result(run))
+            return generation
+        self.runs += 1
+        if self._schedule is None:
+            try:
+                run = solve.run_dem(values, protocol, on_progress)
+            except (TypeError, ValueError) as exc:
+                on_error(exc)
+                return generation
+            remember(key, run)
+            on_result(run)
+            return generation
+        pool, manager = shared_pool()
+        cancelled, progress = manager.Event(), manager.Queue()
+        with self._lock:
+            self._cancelled = cancelled
+        future = pool.submit(_work, dict(values), protocol, cancelled, progress)
+        threading.Thread(target=self._watch, name="granpack-dem-watch", daemon=True,
+                         args=(generation, key, future, progress, on_progress, on_result,
+                               on_error)).start()
+        return generation
+
+    def cancel(self) -> int:
+        """Supersede whatever is running or queued; returns the new generation."""
+        with self._lock:
+            self.generation += 1
+            if self._cancelled is not None:
+                try:
+                    self._cancelled.set()
+                except (OSError, EOFError):  # the manager is gone: nothing left to stop
+                    pass
+                self._cancelled = None
+            return self.generation
+
+    def current(self, generation: int) -> bool:
+        return generation == self.generation
+
+    def _deliver(self, generation: int, callback: Callable[[], None]) -> None:
+        def arrive() -> None:
+            if self.current(generation):  # dropped if superseded on the way
+                callback()
+        (self._schedule or _inline)(arrive)
+
+    def _watch(self, generation: int, key: tuple, future: Future, progress: Any,
+               on_progress: Callable[[float], None], on_result: Callable[[DemRun], None],
+               on_error: Callable[[Exception], None]) -> None:
+        while not future.done():
+            try:
+                fraction = progress.get(timeout=POLL)
+            except queue.Empty:
+                continue
+            except (OSError, EOFError):
+                break
+            if self.current(generation):
+                self._deliver(generation, lambda f=fraction: on_progress(f))
+        try:
+            run = solve.dem_from_bytes(future.result())
+        except Superseded:
+            return
+        except (TypeError, ValueError) as exc:  # the model's refusals
+            self._deliver(generation, lambda e=exc: on_error(e))
+            return
+        except Exception as exc:  # the worker died: say so rather than wait forever
+            died = RuntimeError(f"the DEM worker stopped ({type(exc).__name__})")
+            self._deliver(generation, lambda: on_error(died))
+            return
+        remember(key, run)
+        self._deliver(generation, lambda: on_result(run))

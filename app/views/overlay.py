@@ -1,0 +1,114 @@
+"""What the base-pressure plot shows beyond the model's curves: where the model stops,
+the DEM's base pressures, and a fitted curve with its points.
+
+Drawn on the :class:`~app.views.basecurve.BaseCurvePlot`'s own figure, on its axes, by
+renderers of its own, so that the plot's curves are not re-sent when only these change.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from bokeh.models import ColumnDataSource, HoverTool, Label
+
+from ..solution import BaseCurves, DemCurve, EnsembleCurve, FitCurve, Solution
+from .base import f32, ints, legend_html, line_swatch, marker_swatch, update_source
+from .basecurve import BaseCurvePlot
+
+#: The network below its first tensile contact, where the model no longer holds.
+PAST_LIMIT = "force network past its first tensile contact"
+PAST_COLOR = "#b0b0b0"
+FITTED = "network fitted to the points"
+FIT_COLOR = "#7b3294"
+DEM_COLOR = "#d55e00"
+
+
+def stop_note(valid: int | None, layers: int) -> str:
+    """Where the model stops, in words; "" if every layer holds."""
+    if valid is None or valid >= layers:
+        return ""
+    return (f"Below layer {valid} a contact would pull: a cohesionless packing would "
+            f"open there, the model no longer holds.")
+
+
+class CurveOverlay:
+    """The greyed network past its first tensile contact, the DEM's points, the fit."""
+
+    legend = legend_html([
+        ([line_swatch(PAST_COLOR, 3.5)], "network where the model no longer holds"),
+        ([marker_swatch("circle", DEM_COLOR)], "real grains (DEM), when run"),
+        ([marker_swatch("square", FIT_COLOR, "white"), line_swatch(FIT_COLOR, 3)],
+         "fitted points, and the network fitted to them"),
+    ])
+
+    def __init__(self, plot: BaseCurvePlot) -> None:
+        self.plot = plot
+        plot.legend = plot.legend + self.legend  # before the plot is first laid out
+        fig = plot.figure
+        self.lines = ColumnDataSource(dict(xs=[], ys=[], label=[], color=[]),
+                                      name="overlay-lines")
+        fig.multi_line("xs", "ys", source=self.lines, line_color="color", line_width=3.5)
+        self.points = ColumnDataSource(dict(x=[], y=[], marker=[], line=[], fill=[], label=[]),
+                                       name="curve-points")
+        pts = fig.scatter("x", "y", source=self.points, marker="marker", size=11,
+                          line_color="line", fill_color="fill", line_width=2)
+        fig.add_tools(HoverTool(renderers=[pts], tooltips=[
+            ("", "@label"), ("layers", "@x{0}"), ("pressure", "@y{0,0} Pa")]))
+        self.note = Label(x=60, y=40, x_units="screen", y_units="screen", text="",
+                          text_font_size="14px", text_color="#333333",
+                          background_fill_color="white", background_fill_alpha=0.85,
+                          name="curve-note")
+        fig.add_layout(self.note)
+        self._shown: tuple | None = None
+
+    def update(self, solution: Solution) -> None:
+        """Redraw what changed of the curves' limit, the DEM and the fit."""
+        shown = (solution.curves, solution.dem, solution.fit, solution.ensemble)
+        if self._shown is not None and all(a is b for a, b in zip(shown, self._shown,
+                                                                  strict=True)):
+            return
+        self._shown = shown
+        self._show_lines(solution.curves, solution.fit)
+        self._show_points(solution.dem, solution.fit)
+        self._say(solution.curves, solution.ensemble)
+
+    def _show_lines(self, curves: BaseCurves, fit: FitCurve | None) -> None:
+        rows: list[tuple[str, object, np.ndarray, str]] = []
+        valid, layers = curves.valid_layers, curves.layers.size
+        if valid is not None and valid < layers:  # from the last layer that holds down
+            past = slice(max(valid - 1, 0), None)
+            rows.append((PAST_LIMIT, ints(curves.layers[past]), curves.network[past],
+                         PAST_COLOR))
+        if fit is not None:
+            rows.append((FITTED, ints(fit.model_layers), fit.model, FIT_COLOR))
+        update_source(self.lines, xs=[r[1] for r in rows], ys=[f32(r[2]) for r in rows],
+                      label=[r[0] for r in rows], color=[r[3] for r in rows])
+
+    def _show_points(self, dem: DemCurve | None, fit: FitCurve | None) -> None:
+        rows: list[tuple[float, float, str, str, str, str]] = []
+        if dem is not None:
+            label = f"real grains (DEM, {dem.protocol})"
+            rows += [(float(x), float(y), "circle", DEM_COLOR, DEM_COLOR, label)
+                     for x, y in zip(dem.fills, dem.pressure, strict=True)]
+        if fit is not None:
+            rows += [(float(x), float(y), "square", FIT_COLOR, "white", f"fitted: {fit.source}")
+                     for x, y in zip(fit.layers, fit.data, strict=True)]
+        update_source(self.points, x=f32([r[0] for r in rows]), y=f32([r[1] for r in rows]),
+                      marker=[r[2] for r in rows], line=[r[3] for r in rows],
+                      fill=[r[4] for r in rows], label=[r[5] for r in rows])
+        if rows:  # the points stay in view, on the plot's own sticky axes
+            y = self.plot.y
+            y.fit(0.0, max(max(r[1] for r in rows), y.range.end / y.HEADROOM))
+            x = self.plot.x
+            far = max(r[0] for r in rows)
+            if far > x.range.end:
+                x.set(0.0, float(far + max(1, int(far) // 50)))
+
+    def _say(self, curves: BaseCurves, ensemble: EnsembleCurve | None) -> None:
+        said = [stop_note(curves.valid_layers, curves.layers.size)]
+        if ensemble is not None and ensemble.fewest_valid is not None \
+                and 0 < ensemble.done and ensemble.fewest_valid < ensemble.done:
+            said.append(f"The band holds only the packings still valid: down to "
+                        f"{ensemble.fewest_valid} of {ensemble.done}.")
+        text = "\n".join(s for s in said if s)
+        if self.note.text != text:
+            self.note.text = text

@@ -1,0 +1,120 @@
+"""DEM runs on disk: one :class:`~granpack.dem.DemRun` per ``.npz`` file, read back exactly.
+
+A file holds the run's arrays as they are (float64, int8 kinds, bool flags), its
+column's parameters and its protocol, so that :func:`load` rebuilds the same run bit for
+bit and :func:`key` of the loaded run equals that of the original. The runs of the
+explorer's presets ship inside the package (``granpack/datasets/dem/``, made by
+``scripts/make_dem_reference.py``) and are read with :func:`load_reference`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import math
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .dem import PROTOCOLS, DemRun, _frozen
+from .geometry import Column2D
+
+#: The per-fill arrays of a run, saved as they are.
+FILL_ARRAYS = ("fills", "base_load", "weight", "wall_friction", "residual", "layer_weight",
+               "mobilisation", "height", "settled")
+#: The Column2D fields saved with a run (``thickness`` None is stored as nan).
+COLUMN_FIELDS = tuple(f.name for f in dataclasses.fields(Column2D) if f.name != "_")
+REFERENCE_DIR = "datasets/dem"
+FORMAT = 1
+
+
+def key(column: Column2D, protocol: str) -> tuple:
+    """What fixes a DEM run: its column's parameters and the protocol."""
+    return (*(getattr(column, name) for name in COLUMN_FIELDS), protocol)
+
+
+def run_key(run: DemRun) -> tuple:
+    """:func:`key` of a run."""
+    return key(run.column, run.protocol)
+
+
+def _column_array(column: Column2D) -> np.ndarray:
+    values = [getattr(column, name) for name in COLUMN_FIELDS]
+    return np.array([math.nan if v is None else float(v) for v in values], dtype=np.float64)
+
+
+def _column_of(values: np.ndarray) -> Column2D:
+    kwargs: dict[str, Any] = {}
+    for name, value in zip(COLUMN_FIELDS, values.tolist(), strict=True):
+        if name in ("m", "layers", "seed"):
+            kwargs[name] = int(value)
+        elif name == "thickness":
+            kwargs[name] = None if math.isnan(value) else float(value)
+        else:
+            kwargs[name] = float(value)
+    m, layers, phi, eps = (kwargs.pop(n) for n in ("m", "layers", "phi", "eps"))
+    return Column2D(m, layers, phi, eps, **kwargs)
+
+
+def dumps(run: DemRun) -> bytes:
+    """The run as the bytes of an ``.npz`` file."""
+    if not isinstance(run, DemRun):
+        raise TypeError(f"run must be a DemRun; got {type(run).__name__}")
+    arrays: dict[str, np.ndarray] = {
+        "format": np.array(FORMAT), "column": _column_array(run.column),
+        "protocol": np.array(run.protocol), "seconds": np.array(run.seconds, np.float64),
+    }
+    arrays.update({name: np.asarray(getattr(run, name)) for name in FILL_ARRAYS})
+    arrays.update({f"contacts_{k}": np.asarray(v) for k, v in run.contacts.items()})
+    arrays.update({f"discs_{k}": np.asarray(v) for k, v in run.discs.items()})
+    out = io.BytesIO()
+    np.savez_compressed(out, **arrays)
+    return out.getvalue()
+
+
+def loads(data: bytes) -> DemRun:
+    """The run held by the bytes of an ``.npz`` file written by :func:`dumps`."""
+    with np.load(io.BytesIO(data), allow_pickle=False) as npz:
+        if "format" not in npz or int(npz["format"]) != FORMAT:
+            raise ValueError(f"not a granpack DEM run of format {FORMAT}")
+        protocol = str(npz["protocol"])
+        if protocol not in PROTOCOLS:
+            raise ValueError(f"protocol must be one of {PROTOCOLS}; got {protocol!r}")
+        column = _column_of(npz["column"])
+        fields = {name: _frozen(npz[name]) for name in FILL_ARRAYS}
+        contacts = {k[len("contacts_"):]: _frozen(npz[k]) for k in npz.files
+                    if k.startswith("contacts_")}
+        discs = {k[len("discs_"):]: _frozen(npz[k]) for k in npz.files if k.startswith("discs_")}
+        seconds = float(npz["seconds"])
+    return DemRun(column=column, protocol=protocol, seconds=seconds, contacts=contacts,
+                  discs=discs, **fields)
+
+
+def save(run: DemRun, path: str | Path) -> Path:
+    """Write ``run`` to ``path`` (an ``.npz`` file); returns the path."""
+    path = Path(path)
+    path.write_bytes(dumps(run))
+    return path
+
+
+def load(path: str | Path) -> DemRun:
+    """The run saved at ``path`` by :func:`save`."""
+    return loads(Path(path).read_bytes())
+
+
+def reference_names() -> tuple[str, ...]:
+    """Names of the runs shipped with the package (file names without ``.npz``)."""
+    folder = resources.files("granpack").joinpath(REFERENCE_DIR)
+    if not folder.is_dir():
+        return ()
+    return tuple(sorted(p.name[:-4] for p in folder.iterdir() if p.name.endswith(".npz")))
+
+
+def load_reference(name: str) -> DemRun:
+    """A run shipped with the package, by name (see :func:`reference_names`)."""
+    names = reference_names()
+    if name not in names:
+        raise ValueError(f"no shipped DEM run {name!r}; there are {list(names)}")
+    return loads(resources.files("granpack").joinpath(REFERENCE_DIR, f"{name}.npz").read_bytes())
