@@ -44,10 +44,6 @@ _manager: SyncManager | None = None
 _cache: OrderedDict[tuple, DemRun] = OrderedDict()
 
 
-class Superseded(Exception):
-    """Raised in the worker to stop a run nobody waits for any more."""
-
-
 def shared_pool() -> tuple[ProcessPoolExecutor, SyncManager]:
     """The room's one DEM worker process and the manager its progress goes through."""
     global _pool, _manager
@@ -91,19 +87,6 @@ def remember(key: tuple, run: DemRun) -> None:
 def clear_cache() -> None:
     with _lock:
         _cache.clear()
-
-
-def _work(values: Mapping[str, Any], protocol: str, cancelled: Any, progress: Any) -> bytes:
-    """In the worker process: the run, as demstore bytes (exact, and cheap to pickle)."""
-    if cancelled.is_set():
-        raise Superseded()
-
-    def report(fraction: float) -> None:
-        progress.put(fraction)
-        if cancelled.is_set():
-            raise Superseded()
-
-    return solve.dem_bytes(values, protocol, report)
 
 
 def _inline(callback: Callable[[], None]) -> None:
@@ -154,7 +137,10 @@ class DemRunner:
         cancelled, progress = manager.Event(), manager.Queue()
         with self._lock:
             self._cancelled = cancelled
-        future = pool.submit(_work, dict(values), protocol, cancelled, progress)
+        # The worker imports granpack only: the run stops at its next fill once
+        # ``cancelled`` is set, and sends each fraction of fills done to ``progress``.
+        future = pool.submit(solve.dem_worker, solve.column_of(values), protocol, cancelled,
+                             progress)
         threading.Thread(target=self._watch, name="granpack-dem-watch", daemon=True,
                          args=(generation, key, future, progress, on_progress, on_result,
                                on_error)).start()
@@ -195,7 +181,7 @@ class DemRunner:
                 self._deliver(generation, lambda f=fraction: on_progress(f))
         try:
             run = solve.dem_from_bytes(future.result())
-        except Superseded:
+        except solve.DemInterrupted:
             return
         except (TypeError, ValueError) as exc:  # the model's refusals
             self._deliver(generation, lambda e=exc: on_error(e))

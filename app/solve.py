@@ -308,11 +308,11 @@ def run_dem(values: Mapping[str, Any], protocol: str,
     return simulate(column_of(values), protocol=protocol, progress=progress)
 
 
-def dem_bytes(values: Mapping[str, Any], protocol: str,
-              progress: Callable[[float], None] | None = None) -> bytes:
-    """:func:`run_dem` as the bytes of a saved run: exact, and cheap to send between
-    processes."""
-    return demstore.dumps(run_dem(values, protocol, progress))
+#: What the DEM worker process runs: granpack's own function, so that the process
+#: can import it (``panel serve`` loads the app under a name no other process knows).
+dem_worker = demstore.run_to_bytes
+#: Raised in the worker when a run is superseded.
+DemInterrupted = demstore.Interrupted
 
 
 def dem_from_bytes(data: bytes) -> DemRun:

@@ -118,3 +118,30 @@ def load_reference(name: str) -> DemRun:
     if name not in names:
         raise ValueError(f"no shipped DEM run {name!r}; there are {list(names)}")
     return loads(resources.files("granpack").joinpath(REFERENCE_DIR, f"{name}.npz").read_bytes())
+
+
+class Interrupted(Exception):
+    """A run stopped by its caller: the cancel flag given to :func:`run_to_bytes` was set."""
+
+
+def run_to_bytes(column: Column2D, protocol: str, cancelled: Any = None,
+                 progress: Any = None) -> bytes:
+    """``simulate(column, protocol=protocol)`` as the bytes of :func:`dumps`: for a worker
+    process, which can send bytes back exactly and cheaply.
+
+    ``cancelled`` (anything with ``is_set()``, e.g. a Manager's Event) stops the run with
+    :class:`Interrupted` before it starts and after any fill; ``progress`` (anything with
+    ``put()``, e.g. a Manager's Queue) gets the fraction of fills done after each fill.
+    """
+    from .dem import simulate
+
+    if cancelled is not None and cancelled.is_set():
+        raise Interrupted()
+
+    def report(fraction: float) -> None:
+        if progress is not None:
+            progress.put(fraction)
+        if cancelled is not None and cancelled.is_set():
+            raise Interrupted()
+
+    return dumps(simulate(column, protocol=protocol, progress=report))

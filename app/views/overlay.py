@@ -35,9 +35,9 @@ class CurveOverlay:
 
     legend = legend_html([
         ([line_swatch(PAST_COLOR, 3.5)], "network where the model no longer holds"),
-        ([marker_swatch("circle", DEM_COLOR)], "real grains (DEM), when run"),
+        ([marker_swatch("circle", DEM_COLOR)], "real grains (DEM)"),
         ([marker_swatch("square", FIT_COLOR, "white"), line_swatch(FIT_COLOR, 3)],
-         "fitted points, and the network fitted to them"),
+         "fitted points and network"),
     ])
 
     def __init__(self, plot: BaseCurvePlot) -> None:
