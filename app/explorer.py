@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 from typing import Any
+from urllib.parse import urlencode
 
 import param
 
@@ -153,7 +154,14 @@ class Explorer(param.Parameterized):
         self.views.update(solution)
         self._say(solution)
 
+    def query(self) -> str:
+        """The picture on screen as a URL query: the scene and every setting, so that a
+        link opens the same picture (the settings of views added later come along)."""
+        values = {**Scene.query_of(self.good), **Scene.query_of(self.settings.values())}
+        return urlencode(values)
+
     def _say(self, solution: Solution) -> None:
+        solution = replace(solution, query=self.query())
         self.solution = solution
         self.views.status.update(solution)
         self.status = self.views.status.text
@@ -162,6 +170,8 @@ class Explorer(param.Parameterized):
     # -- the ensemble (fidelity level 4), only while its switch is on --------------------
 
     def _settings_changed(self, *events: param.parameterized.Event) -> None:
+        if self.solution is not None and self.solution.query != self.query():
+            self._say(self.solution)  # the address bar holds every setting
         names = {e.name for e in events}
         if names & set(ENSEMBLE_SETTINGS):
             self._start_ensemble()

@@ -19,6 +19,7 @@ import param
 from bokeh.model import Model
 
 from . import serving
+from .about import gloss, help_line
 from .dem_runner import DemRunner
 from .explorer import Explorer
 from .panel_workarounds import (
@@ -29,7 +30,7 @@ from .panel_workarounds import (
     LiveIntSlider,
     install_patch_guard,
 )
-from .scene import scene_from_query
+from .scene import EnsembleSettings, Scene, scene_from_query
 from .solve import Solver, refusal
 from .views import Views
 
@@ -52,7 +53,7 @@ HINT = ("Drag a slider or type a value: the pictures redraw at once. "
 CONTROLS = {
     "phi": "slider", "eps": "slider", "m": "slider", "layers": "slider",
     "load": "buttons", "magnitude": "slider", "spread": "slider", "seed": "number",
-    "r_ratio": "slider", "compare": "buttons",
+    "grain_mm": "slider", "density": "slider", "r_ratio": "slider", "compare": "buttons",
     "ensemble": "checkbox", "packings": "slider",
     "dem": "checkbox", "protocol": "buttons", "fit_eps": "checkbox",
 }
@@ -165,10 +166,31 @@ def _notice_html(explorer: Explorer) -> str:
         kind, text = "caption", explorer.caption
     else:
         kind, text = "hint", HINT
+    text = gloss(text)
     # A fixed height, so that a message never moves the plots; a long one scrolls.
     return (f'<div class="notice notice-{kind}" style="{NOTICE_STYLE[kind]}padding:4px 12px;'
             f'border-radius:6px;font-size:17px;line-height:1.3;max-height:46px;'
             f'overflow-y:auto;">{html.escape(text)}</div>')
+
+
+#: The page fills the window on a wide screen; on a narrow one it grows and scrolls.
+NARROW = "(max-width: 980px)"
+#: Tab names wrap onto a second line rather than push the page sideways.
+NARROW_TABS = ".bk-header { flex-wrap: wrap; }"
+FIG7_TAB = "Fig. 7 (3-D)"
+PAGE_CSS = f":host {{ height: 100vh; }} @media {NARROW} {{ :host {{ height: auto; }} }}"
+NARROW_CSS = f"@media {NARROW} {{ :host {{ height: auto !important; }} }}"
+SIDEBAR_CSS = (f"@media {NARROW} {{ :host {{ width: 100% !important; height: auto !important;"
+               " max-height: none !important; }} }}")
+#: The page's <head>: a phone then lays it out at its own width, not at 980 px.
+VIEWPORT = ('{% block preamble %}{{ super() }}<meta name="viewport" '
+            'content="width=device-width, initial-scale=1">{% endblock %}')
+
+
+def _meta_viewport() -> None:
+    doc = serving.session_document()
+    if doc is not None:
+        doc.template = VIEWPORT  # Panel extends its own page template with it
 
 
 def configure() -> None:
@@ -194,6 +216,11 @@ def _sidebar(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) -> pn.Co
             items.append(pn.Column(label, widget, sizing_mode="stretch_width"))
         else:
             items.append(widget)
+        helped = help_line(name)
+        if helped is not None:  # what the control changes, and when it matters
+            items.append(helped)
+        if name == "eps":
+            items.append(_limits(explorer))
     magnitude = widgets["magnitude"]
     magnitude.disabled = explorer.scene.load == "none"
     explorer.scene.param.watch(lambda e: setattr(magnitude, "disabled", e.new == "none"),
@@ -298,16 +325,39 @@ def _header(explorer: Explorer) -> pn.Row:
         "<div style='font-size:26px;font-weight:700;color:#1d2b3a'>Grains in a column</div>"
         "<div style='font-size:15px;color:#44505c'>force chains, wall friction and the silo "
         "effect · discrete packing model of Jiang, Wu, Sun, Xie and Yang</div>",
-        margin=(4, 10), sizing_mode="stretch_width", min_width=360,
+        margin=(4, 10), styles={"flex": "1 1 340px"},
     )
-    return pn.Row(title, pn.pane.HTML("<b style='font-size:16px'>Paper's figures:</b>",
-                               margin=(14, 4)), *buttons,
-                  sizing_mode="stretch_width", styles={"border-bottom": "1px solid #ddd"})
+    # The buttons wrap under the title where the screen is narrow.
+    return pn.FlexBox(title, pn.pane.HTML("<b style='font-size:16px'>Paper's figures:</b>",
+                                          margin=(14, 4)), *buttons,
+                      flex_wrap="wrap", align_items="flex-start", sizing_mode="stretch_width",
+                      styles={"border-bottom": "1px solid #ddd"})
 
 
 def _apply_preset(explorer: Explorer, key: str, event: param.parameterized.Event) -> None:
     with pn.io.hold():
         explorer.apply_preset(key)
+
+
+def _open_link(query: dict[str, str], views: Views | None,
+               solver: Solver | None) -> tuple[Explorer, str]:
+    """The explorer of a link, and the note that says what was changed: a link always
+    opens a picture. The nearest valid scene is found without solving (a solve per step
+    of the search would take seconds); should the model still refuse to solve it (say
+    forces past double precision deep in a long column), the default scene is shown."""
+    scene, note = scene_from_query(query, refusal)
+    try:
+        explorer = Explorer(scene, views=views, solver=solver)
+    except (TypeError, ValueError) as exc:  # ModelLimitError is a ValueError
+        explorer = Explorer(Scene(), views=views, solver=solver)
+        note = (f"{note} " if note else "") + (
+            f"The model could not draw the scene of this link ({exc}); this is the "
+            "default scene instead.")
+    settings, notes = EnsembleSettings.from_query(query)
+    if notes:
+        note = (f"{note} " if note else "") + "Settings kept: " + "; ".join(notes) + "."
+    explorer.settings.param.update(**settings)
+    return explorer, note
 
 
 def build_page(query: dict[str, str] | None = None, views: Views | None = None,
@@ -320,9 +370,8 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
     if query is None:
         args = pn.state.session_args or {}
         query = {k: v[0].decode("utf-8", "replace") for k, v in args.items() if v}
-    scene, note = scene_from_query(query, refusal)
-    explorer = Explorer(scene, views=views, solver=solver)
-    explorer.message = note
+    explorer, note = _open_link(query, views, solver)
+    explorer.message = " ".join(m for m in (note, explorer.message) if m)
     widgets: dict[str, pn.widgets.Widget] = {}
     sidebar = _sidebar(explorer, widgets)
 
@@ -338,18 +387,37 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
     if serving.session_document() is not None:
         pn.state.onload(shown.status.send_address)
 
-    plots = pn.Tabs(
-        ("Base pressure · Fig. 7", pn.Column(shown.basecurve, shown.fit, shown.saturation,
-                                             sizing_mode="stretch_both")),
+    tabs = [
+        ("Base pressure", pn.Column(shown.basecurve, shown.fit,
+                                    sizing_mode="stretch_both")),
+        (FIG7_TAB, shown.saturation),
         ("Real grains (DEM)", shown.dem),
         ("Force distribution P(f)", shown.distribution),
-        sizing_mode="stretch_both", dynamic=False, css_classes=["picture-tabs"],
-        stylesheets=[PROJECTOR_CSS],
+    ]
+    plots = pn.Tabs(
+        *tabs, sizing_mode="stretch_both", min_height=540, dynamic=False,
+        css_classes=["picture-tabs"],
+        stylesheets=[PROJECTOR_CSS, NARROW_TABS],
     )
-    pictures = pn.Row(shown.forcemap, plots, sizing_mode="stretch_both")
-    main = pn.Column(notice, pictures, shown.status, sizing_mode="stretch_both")
-    page = pn.Column(_header(explorer), pn.Row(sidebar, main, sizing_mode="stretch_both"),
-                     sizing_mode="stretch_both", styles={"height": "100vh"})
+
+    def show_fig7(event: param.parameterized.Event) -> None:
+        if event.new.startswith("Fig. 7"):  # the preset of Fig. 7 shows its picture
+            plots.active = [name for name, _ in tabs].index(FIG7_TAB)
+
+    explorer.param.watch(show_fig7, "caption")
+    # Side by side on a wide screen; on a narrow one (a phone) the controls, the map
+    # and the plots wrap into one column and the page scrolls.
+    plots.styles = {"flex": "1 1 520px", "min-width": "0"}
+    pictures = pn.FlexBox(shown.forcemap, plots, flex_wrap="wrap", sizing_mode="stretch_both",
+                          css_classes=["pictures"], stylesheets=[NARROW_CSS])
+    # The status line under the notice: on a phone the pictures below run on down.
+    main = pn.Column(notice, shown.status, pictures, sizing_mode="stretch_both",
+                     styles={"flex": "1 1 640px", "min-width": "0"}, css_classes=["main"])
+    body = pn.FlexBox(sidebar, main, flex_wrap="wrap", sizing_mode="stretch_both",
+                      stylesheets=[NARROW_CSS])
+    page = pn.Column(_header(explorer), body, sizing_mode="stretch_both",
+                     stylesheets=[PAGE_CSS], css_classes=["page"])
+    _meta_viewport()
     page.explorer = explorer  # for tests and benchmarks that drive the page
     serving.attach(explorer, page, on_refused=_guard(explorer, widgets))
     doc = serving.session_document()

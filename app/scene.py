@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import unicodedata
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, ClassVar
@@ -52,10 +53,43 @@ MAX_ROOM_PACKINGS = 1000
 MAX_ENSEMBLE_LAYERS = 5000
 MAX_ENSEMBLE_CONTACTS = 200_000_000
 MAX_ENSEMBLE_ENTRIES = 2_000_000
+#: Where the sliders stop, inside what the model accepts for every packing (typed
+#: values still go up to the bounds, and are refused with the reason): theta <= 60
+#: degrees for any radii, so eps < 30 always holds; phi < theta + eps holds up to
+#: 45 degrees for every spread at the default eps; (R - r_a) / r_m >= sqrt(3) needs
+#: R / r_a >= 1 + sqrt(3) r_m / r_a: 2.73 for equal grains, about 3.2 at spread 0.4.
+EPS_SLIDER_END = 29.5
+PHI_SLIDER_END = 45.0
+R_RATIO_SLIDER_START = 3.5
+#: Grain diameter, mm, and density, kg/m^3: a room's range of real grains (glass
+#: beads, sand, seeds, pellets); the paper's example is 15 mm glass discs.
+MAX_GRAIN_MM = 100.0
+MAX_DENSITY = 20_000.0
 PRESETS_FILE = Path(__file__).with_name("presets.yml")
 
 #: Why the model (or the explorer's own drawing cap) refuses a scene, or None.
 Refusal = Callable[[Mapping[str, Any]], "str | None"]
+
+
+#: Characters of one value in a link, at most: the longest a scene needs is a seed of
+#: 19 digits; a longer value is refused, never read.
+MAX_LINK_CHARS = 32
+
+
+def link_text(text: str) -> str:
+    """The text of a link's value with control and format characters (bidi overrides)
+    dropped; ValueError if it is longer than MAX_LINK_CHARS."""
+    text = "".join(c for c in text if unicodedata.category(c)[0] != "C")
+    if len(text) > MAX_LINK_CHARS:
+        raise ValueError(f"a value of at most {MAX_LINK_CHARS} characters")
+    return text
+
+
+def _shown(value: Any) -> str:
+    try:
+        return f"{value:g}"
+    except (OverflowError, TypeError, ValueError):  # an integer too long for a float
+        return f"an integer of {len(str(abs(value)))} digits"
 
 
 def fmt(value: Any) -> str:
@@ -106,7 +140,10 @@ class Bounded(param.Parameterized):
         integral = isinstance(p, param.Integer)
         if not integral and isinstance(value, numbers.Real) and not isinstance(value, bool):
             # A slider sends 15.499999999999998 for 15.5: keep nine decimals.
-            value = round(float(value), 9) if math.isfinite(value) else value
+            try:
+                value = round(float(value), 9) if math.isfinite(value) else value
+            except OverflowError:  # an integer of hundreds of digits: past every bound
+                value = math.copysign(math.inf, value)
         kind = numbers.Integral if integral else numbers.Real
         if isinstance(value, bool | np.bool_) or not isinstance(value, kind):
             raise TypeError(f"{name} must be a {'whole' if integral else 'real'} number in "
@@ -119,12 +156,46 @@ class Bounded(param.Parameterized):
         if (lo is not None and (value < lo or (value == lo and not inc_lo))) or (
             hi is not None and (value > hi or (value == hi and not inc_hi))
         ):
-            raise ValueError(f"{name} must lie in {cls.describe(name)}; got {value:g}")
+            raise ValueError(f"{name} must lie in {cls.describe(name)}; got {_shown(value)}")
         return int(value) if integral else float(value)
 
     def values(self) -> dict[str, Any]:
         """The parameters as a plain dict, name -> value."""
         return {name: getattr(self, name) for name in self.names()}
+
+    @classmethod
+    def parse(cls, name: str, text: str) -> Any:
+        """Read parameter ``name`` from the text of a link; raise ValueError if unreadable
+        (also if longer than MAX_LINK_CHARS once control characters are dropped)."""
+        text = link_text(text)
+        p = cls.param[name]
+        if isinstance(p, param.Selector):
+            return text.strip().strip('"')
+        if isinstance(p, param.Boolean):
+            word = text.strip().lower()
+            if word not in ("true", "false", "1", "0", "on", "off"):
+                raise ValueError(f"{name} must be true or false")
+            return word in ("true", "1", "on")
+        number = float(text)
+        if isinstance(p, param.Integer):
+            if not number.is_integer():
+                raise ValueError(f"{name} must be a whole number")
+            return int(number)
+        return number
+
+    @classmethod
+    def from_query(cls, query: Mapping[str, str]) -> tuple[dict[str, Any], list[str]]:
+        """The values of a link for this class's parameters (defaults where the link has
+        none or an unreadable one), and a note for each value it could not take."""
+        values, notes = cls().values(), []
+        for name in values:
+            if name not in query:
+                continue
+            try:
+                values[name] = cls.check(name, cls.parse(name, query[name]))
+            except (TypeError, ValueError):  # the link's text is never shown
+                notes.append(f"{name} is not {cls.describe(name)}; kept {fmt(values[name])}")
+        return values, notes
 
 
 class Scene(Bounded):
@@ -132,23 +203,25 @@ class Scene(Bounded):
     for a served room (see MAX_SCENE_M)."""
 
     units: ClassVar[dict[str, str]] = {"phi": "degrees", "eps": "degrees",
-                                       "magnitude": "grain weights"}
+                                       "magnitude": "grain weights", "grain_mm": "mm",
+                                       "density": "kg/m^3"}
     #: The parameters that are ``granpack.Column2D`` keywords of the same name.
-    column_inputs: ClassVar[tuple[str, ...]] = ("m", "layers", "phi", "eps", "spread", "seed")
+    column_inputs: ClassVar[tuple[str, ...]] = ("m", "layers", "phi", "eps", "spread", "seed",
+                                                "density")
     #: Numbers that name something rather than measure it: a link's nearest valid
     #: scene never moves them (seed 7 is no nearer to seed 8 than seed 1000 is).
     discrete: ClassVar[tuple[str, ...]] = ("seed",)
 
     phi = param.Number(
         15.0, bounds=(0.0, RIGHT_ANGLE), inclusive_bounds=(True, False),
-        softbounds=(0.0, RIGHT_ANGLE - ANGLE_STEP), step=ANGLE_STEP,
+        softbounds=(0.0, PHI_SLIDER_END), step=ANGLE_STEP,
         label="Wall friction φ (°)",
         doc="Friction angle between grains and wall, degrees. The wall pushes a border "
             "grain at φ above the horizontal (eq. 4); φ must stay below θ + ε.",
     )
     eps = param.Number(
         15.0, bounds=(0.0, RIGHT_ANGLE), inclusive_bounds=(True, False),
-        softbounds=(0.0, RIGHT_ANGLE - ANGLE_STEP), step=ANGLE_STEP,
+        softbounds=(0.0, EPS_SLIDER_END), step=ANGLE_STEP,
         label="Internal friction ε (°)",
         doc="Friction angle between grains, degrees: every contact force leans ε off "
             "the line of centres (eq. 6). θ + ε must stay below 90° (θ = 60° for equal "
@@ -187,10 +260,23 @@ class Scene(Bounded):
         doc="Seed of the radius draw: the same seed gives the same column.",
     )
     r_ratio = param.Number(
-        20.0, bounds=(1.0, MAX_R_RATIO), inclusive_bounds=(False, True), softbounds=(2.0, 40.0),
+        20.0, bounds=(1.0, MAX_R_RATIO), inclusive_bounds=(False, True),
+        softbounds=(R_RATIO_SLIDER_START, 40.0),
         step=0.5, label="3-D: R / r_a",
         doc="Container radius over mean grain radius for the 3-D model (Fig. 7). "
             "It needs (R − r_a) / r_m ≥ √3 (eq. 18).",
+    )
+    grain_mm = param.Number(
+        15.0, bounds=(0.0, MAX_GRAIN_MM), inclusive_bounds=(False, True),
+        softbounds=(0.5, 30.0), step=0.5, label="Grain diameter (mm)",
+        doc="Nominal diameter 2 r_m of one grain, mm; discs are as thick as they are wide. "
+            "Sets the column's width and height in metres and every force in newtons.",
+    )
+    density = param.Number(
+        2500.0, bounds=(0.0, MAX_DENSITY), inclusive_bounds=(False, True),
+        softbounds=(500.0, 8000.0), step=50.0, label="Grain density (kg/m³)",
+        doc="Density of the grains' material, kg/m^3 (glass 2500, quartz sand 2650, "
+            "wheat about 1400, steel 7850).",
     )
     compare = param.Selector(
         objects=["none", "loads", "widths"], default="none", label="Compare base curves",
@@ -217,19 +303,6 @@ class Scene(Bounded):
         if hi is not None and (value > hi or (value == hi and not inc_hi)):
             value = hi if inc_hi else hi - step
         return int(value) if isinstance(p, param.Integer) else float(value)
-
-    @classmethod
-    def parse(cls, name: str, text: str) -> Any:
-        """Read parameter ``name`` from the text of a link; raise ValueError if unreadable."""
-        p = cls.param[name]
-        if isinstance(p, param.Selector):
-            return text.strip().strip('"')
-        number = float(text)
-        if isinstance(p, param.Integer):
-            if not number.is_integer():
-                raise ValueError(f"{name} must be a whole number; got {text!r}")
-            return int(number)
-        return number
 
     @staticmethod
     def query_of(values: Mapping[str, Any]) -> dict[str, str]:
@@ -387,11 +460,11 @@ def scene_from_query(query: Mapping[str, str], refusal: Refusal) -> tuple[Scene,
             choice = isinstance(Scene.param[name], param.Selector)
             if choice or not _is_number(text):
                 kind = "" if choice else "a number in "
-                notes.append(f"{name} = {text} is not {kind}{Scene.describe(name)}; "
+                notes.append(f"{name} is not {kind}{Scene.describe(name)}; "
                              f"kept {fmt(good[name])}")
                 continue
             target[name] = Scene.nearest(name, Scene.parse(name, _whole(name, text)))
-            notes.append(f"{name} = {text} lies outside {Scene.describe(name)}; "
+            notes.append(f"{name} lies outside {Scene.describe(name)}; "
                          f"took {fmt(target[name])}")
     values, reason = nearest_valid(target, good, refusal)
     if reason:
@@ -404,11 +477,12 @@ def scene_from_query(query: Mapping[str, str], refusal: Refusal) -> tuple[Scene,
 
 def _is_number(text: str) -> bool:
     try:
-        return math.isfinite(float(text))
+        return math.isfinite(float(link_text(text)))
     except ValueError:
         return False
 
 
 def _whole(name: str, text: str) -> str:
     # An integer parameter given as 12.7 in a link: round it, then clamp.
+    text = link_text(text)
     return str(round(float(text))) if isinstance(Scene.param[name], param.Integer) else text

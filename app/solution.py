@@ -75,6 +75,12 @@ class BaseCurves:
     #: Layers from the top that hold with every contact compressive
     #: (``Network2D.valid_layers``); below, the model no longer holds.
     valid_layers: int | None = None
+    #: Without friction (water-like): the top load and all the weight above, Pa.
+    hydrostatic: np.ndarray | None = None
+    #: Depth of the bottom of each layer below the top of the column, m.
+    depth: np.ndarray | None = None
+    #: The load on top ("none", "uniform", "point"): "compare other loads" needs one.
+    load: str = "none"
 
 
 @dataclass(frozen=True)
@@ -224,3 +230,8 @@ class Solution:
     distribution: Distribution | None = None
     #: The network fitted to the DEM or to an uploaded curve, else None.
     fit: FitCurve | None = None
+    #: The model's limits for the packing on screen, degrees: theta_min, theta_max
+    #: (its stacking angles), eps_max (theta + eps < 90), phi_max (phi < theta + eps).
+    limits: Mapping[str, float] = field(default_factory=dict)
+    #: A silo in real units (EN 1991-4 solids), while its view is shown, else None.
+    silo: SiloCurves | None = None

@@ -72,7 +72,17 @@ SHOW_EVERY = 0.1
 def column_of(values: Mapping[str, Any], m: int | None = None) -> Column2D:
     """The column of a scene (or of the same scene with ``m`` grains per layer)."""
     inputs = {name: values[name] for name in Scene.column_inputs}
-    return Column2D(**{**inputs, "m": inputs["m"] if m is None else m})
+    r_m = 0.5e-3 * values["grain_mm"]  # a person types the diameter in mm
+    return Column2D(**{**inputs, "m": inputs["m"] if m is None else m}, r_m=r_m)
+
+
+def limits_of(column: Column2D) -> dict[str, float]:
+    """The model's limits for this packing, degrees (docs/model.md section 1): theta + eps
+    < 90 at the steepest contact, phi < theta + eps at the flattest."""
+    theta = np.degrees(column.theta)
+    lo, hi = float(theta.min()), float(theta.max())
+    return {"theta_min": lo, "theta_max": hi, "eps_max": 90.0 - hi,
+            "phi_max": lo + column.eps}
 
 
 def top_load_of(column: Column2D, values: Mapping[str, Any]) -> float:
@@ -159,11 +169,12 @@ class Solver:
             curves=curves, saturation=fig7, experiments=experiments(), timings=timings,
             seconds=time.perf_counter() - start,
             distribution=distribution_of(network.forces, None),
+            limits=limits_of(column),
         )
 
     def column(self, values: Mapping[str, Any]) -> Column2D:
         """The scene's column, kept while the scene's column inputs stay the same."""
-        key = tuple(values[n] for n in Scene.column_inputs)
+        key = tuple(values[n] for n in (*Scene.column_inputs, "grain_mm"))
         if self._column is None or self._column[0] != key:
             self._column = (key, column_of(values))
         return self._column[1]
@@ -232,9 +243,14 @@ class Solver:
         start = time.perf_counter()
         janssen = granpack.janssen_column(column, top)
         timings["Janssen"] = time.perf_counter() - start
+        # Without friction (water-like) the base carries the whole weight above it.
+        hydrostatic = (top + np.cumsum(column.weights)) / area
+        # Depth of the bottom of each layer below the top of the column, m.
+        depth = column.height - (column.heights - column.radii[:-1])
         return BaseCurves(layers=np.arange(1, column.layers + 1), network=network.base_pressure,
                           meanfield=meanfield, janssen=janssen, saturation=sat,
-                          compare=tuple(compare), valid_layers=network.valid_layers)
+                          compare=tuple(compare), valid_layers=network.valid_layers,
+                          hydrostatic=hydrostatic, depth=depth, load=values["load"])
 
 
 def chunk_size(column: Column2D) -> int:
@@ -272,6 +288,7 @@ def ensemble_job(column: Column2D, K: int, load: str,
         yield EnsembleCurve(done, K, whole.mean_pressure, low, high,
                             time.perf_counter() - start, int(np.count_nonzero(whole.tension)),
                             int(whole.valid_count.min()))
+
 
 # -- real grains (DEM), P(f) and fits: what the explorer asks of granpack beyond a solve ---
 

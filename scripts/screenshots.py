@@ -1,14 +1,18 @@
 """Make the README's pictures of the explorer: run on purpose, never by the tests.
 
 Serves the explorer as ``panel serve app`` does (on a free port of 127.0.0.1), opens it
-in Debian's Chromium at 1366 x 768 (a classroom projector), and writes
+in Debian's Chromium and writes
 
-* ``explorer.png``: the paper's Fig. 3c (the preset button), and
-* ``explorer-refused.png``: eps = 40 typed in, refused with the model's reason,
+* ``explorer.png``: the paper's Fig. 3c (the preset button) at 1366 x 768 (a
+  classroom projector or a laptop),
+* ``explorer-phone.png``: the same on a phone, 390 x 844, the top of the page, and
+* ``explorer-refused.png``: eps = 40 typed in at 1366 x 768, refused with the model's
+  reason,
 
-to ``assets/`` (or ``--out``). From the repository root:
+to ``assets/`` (or ``--out``). ``--full`` also writes the phone's whole page as
+``explorer-phone-full.png``, to look at, not for the README. From the repository root:
 
-    python scripts/screenshots.py [--out assets]
+    python scripts/screenshots.py [--out assets] [--full]
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 VIEWPORT = {"width": 1366, "height": 768}
+PHONE = {"width": 390, "height": 844}
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu",
                  "--disable-background-networking"]
 WAIT_MS = 60_000
@@ -63,8 +68,23 @@ def serve(port: int, log: Path) -> subprocess.Popen:
     raise RuntimeError("panel serve did not answer within 60 s")
 
 
-def shoot(url: str, out: Path) -> list[Path]:
-    """Take the two pictures of the explorer at ``url`` into ``out``."""
+def _fig3c(browser: object, url: str, viewport: dict[str, int], **context: object) -> object:
+    """A new page at ``viewport`` showing the paper's Fig. 3c, with no tooltip open."""
+    page = browser.new_context(viewport=viewport, **context).new_page()  # type: ignore[attr-defined]
+    page.set_default_timeout(WAIT_MS)
+    page.goto(url)
+    page.wait_for_function(DRAWN)
+    before = page.evaluate(REDRAWS)
+    page.locator(".preset-fig3c button").click()
+    page.wait_for_function(REDRAWN, arg=before)
+    page.locator(".notice-caption", has_text="Fig. 3c").wait_for()
+    page.mouse.move(2, viewport["height"] - 2)  # no tooltip on the picture
+    page.wait_for_timeout(800)
+    return page
+
+
+def shoot(url: str, out: Path, full: bool = False) -> list[Path]:
+    """Take the pictures of the explorer at ``url`` into ``out``."""
     from playwright.sync_api import sync_playwright
 
     chromium = shutil.which("chromium")
@@ -74,18 +94,18 @@ def shoot(url: str, out: Path) -> list[Path]:
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
         try:
-            page = browser.new_page(viewport=VIEWPORT)
-            page.set_default_timeout(WAIT_MS)
-            page.goto(url)
-            page.wait_for_function(DRAWN)
-            before = page.evaluate(REDRAWS)
-            page.locator(".preset-fig3c button").click()
-            page.wait_for_function(REDRAWN, arg=before)
-            page.locator(".notice-caption", has_text="Fig. 3c").wait_for()
-            page.mouse.move(5, VIEWPORT["height"] - 10)  # no tooltip on the picture
-            page.wait_for_timeout(500)
+            page = _fig3c(browser, url, VIEWPORT)
             written.append(out / "explorer.png")
             page.screenshot(path=str(written[-1]))
+            page.close()
+
+            page = _fig3c(browser, url, PHONE, is_mobile=True, has_touch=True,
+                          device_scale_factor=1)
+            written.append(out / "explorer-phone.png")
+            page.screenshot(path=str(written[-1]))
+            if full:
+                written.append(out / "explorer-phone-full.png")
+                page.screenshot(path=str(written[-1]), full_page=True)
             page.close()
 
             page = browser.new_page(viewport=VIEWPORT)
@@ -109,13 +129,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "assets",
                         help="folder to write the pictures to (default: assets/)")
+    parser.add_argument("--full", action="store_true",
+                        help="also the phone's whole page, explorer-phone-full.png")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     port = free_port()
     log = Path(tempfile.mkdtemp(prefix="granpack-screenshots-")) / "server.log"
     server = serve(port, log)
     try:
-        for path in shoot(f"http://127.0.0.1:{port}/app", args.out):
+        for path in shoot(f"http://127.0.0.1:{port}/app", args.out, args.full):
             print(path)
     finally:
         server.terminate()

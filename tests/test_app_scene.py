@@ -64,7 +64,7 @@ def test_the_room_caps_lie_inside_granpacks_limits():
 def test_the_nearest_valid_scene_moves_only_continuous_parameters():
     assert "seed" not in Scene.continuous()
     assert set(Scene.continuous()) == {"phi", "eps", "m", "layers", "magnitude", "spread",
-                                       "r_ratio"}
+                                       "r_ratio", "grain_mm", "density"}
     assert set(Scene.column_inputs) <= set(Scene.names())
 
 

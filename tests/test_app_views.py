@@ -58,10 +58,11 @@ def test_a_new_seed_sends_the_positions(explorer):
 def test_the_ensemble_arriving_redraws_only_its_band_and_the_status(explorer):
     sent = Sent(explorer)
     assert explorer.request("ensemble", True)
-    assert set(sent.columns) == {"ensemble", "status"}
+    # The band, the status, and the band's width written beside it.
+    assert set(sent.columns) == {"ensemble", "status", "curve-labels"}
     sent.clear()
     assert explorer.request("packings", 50)
-    assert set(sent.columns) <= {"ensemble", "status"}
+    assert set(sent.columns) <= {"ensemble", "status", "curve-labels"}
 
 
 def test_a_refused_value_sends_nothing(explorer):
@@ -70,13 +71,17 @@ def test_a_refused_value_sends_nothing(explorer):
     assert not sent.columns
 
 
-def test_sticky_ranges_hold_still_for_small_changes():
+def test_sticky_ranges_hold_still_for_small_changes_and_forget_the_past():
     sticky = StickyRange("test")
     sticky.fit(0.0, 900.0)
     assert (sticky.range.start, sticky.range.end) == (0.0, 1000.0)
-    sticky.fit(0.0, 700.0)  # inside, and not much smaller: no new ticks
+    sticky.fit(0.0, 910.0)  # a small change: the same nice end, no new ticks
     assert sticky.range.end == 1000.0
     sticky.fit(0.0, 1200.0)
     assert sticky.range.end == 1500.0
+    sticky.fit(0.0, 700.0)  # the end is the data's alone, whatever came before
+    fresh = StickyRange("fresh")
+    fresh.fit(0.0, 700.0)
+    assert fresh.range.end == sticky.range.end == 800.0
     sticky.fit(-20.0, 100.0)
     assert sticky.range.start < -20.0 and 100.0 <= sticky.range.end < 1500.0

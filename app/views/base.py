@@ -13,7 +13,8 @@ what never changes -- titles, legends, the colour scale -- is static HTML beside
 from __future__ import annotations
 
 import html
-from collections.abc import Sequence
+import io
+from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
 import numpy as np
@@ -105,14 +106,14 @@ def _nice_ceiling(x: float) -> float:
 
 
 class StickyRange:
-    """An axis range that moves only when the data leave it or shrink well inside it.
+    """An axis range on a coarse grid of nice ends, fixed by the data alone.
 
-    A curve that changes under a slider is then seen to change against fixed axes, and
-    the browser need not lay out new tick labels on every redraw.
+    The end is the next nice number (1, 1.5, 2, 2.5, 3, 4, 5, 6, 8 times a power of ten)
+    above the data: a curve that changes a little under a slider is seen to change
+    against fixed axes, the browser need not lay out new tick labels on every redraw,
+    and the same scene always gets the same axes, whatever was shown before it.
     """
 
-    #: Data shrinking below this share of the range make it shrink too.
-    SHRINK = 0.4
     HEADROOM = 1.08
 
     def __init__(self, name: str) -> None:
@@ -123,12 +124,9 @@ class StickyRange:
         lo, hi = min(lo, 0.0), max(hi, 0.0)
         if not hi - lo > 0.0 or not np.isfinite(hi - lo):
             return
-        start, end = self.range.start, self.range.end
-        if lo >= start and hi <= end and hi - lo >= self.SHRINK * (end - start):
-            return
         end = _nice_ceiling(hi * self.HEADROOM) if hi > 0.0 else 0.0
         start = -_nice_ceiling(-lo * self.HEADROOM) if lo < 0.0 else 0.0
-        self.range.update(start=start, end=end, reset_start=start, reset_end=end)
+        self.set(start, end)
 
     def set(self, start: float, end: float) -> None:
         """A range fixed by the scene rather than by the data, e.g. the column height."""
@@ -180,11 +178,43 @@ def title_html(text: str) -> str:
             f'{html.escape(text)}</div>')
 
 
-def titled_plot(title: str, fig: figure, legend: pn.pane.HTML) -> pn.Column:
-    """A line plot on the page: its title above, the figure and its legend side by side."""
+def titled_plot(title: str, fig: figure, legend: pn.pane.HTML,
+                extras: tuple[pn.viewable.Viewable, pn.viewable.Viewable] | None = None,
+                ) -> pn.Column:
+    """A line plot on the page: its title above (with ``extras``, its download button
+    and its about text), the figure and its legend side by side; on a narrow screen
+    the legend goes under the figure."""
+    fig.min_height = fig.min_height or 240  # readable where the screen is small
+    heading: list[pn.viewable.Viewable] = [pn.pane.HTML(title, margin=(4, 10, 0, 10),
+                                                        sizing_mode="stretch_width")]
+    if extras is not None:
+        download, about = extras
+        heading = [pn.Row(*heading, download, sizing_mode="stretch_width"), about]
     return pn.Column(
-        pn.pane.HTML(title, margin=(4, 10, 0, 10)),
-        pn.Row(pn.pane.Bokeh(fig, sizing_mode="stretch_both"), legend,
-               sizing_mode="stretch_both"),
+        *heading,
+        pn.Row(pn.pane.Bokeh(fig, sizing_mode="stretch_both", min_height=220,
+                             stylesheets=[NARROW_PLOT]),
+               legend, sizing_mode="stretch_both", stylesheets=[NARROW_STACK]),
         sizing_mode="stretch_both",
     )
+
+
+#: On a narrow screen (a phone) a plot's legend goes under it, and the plot keeps a
+#: readable height of its own instead of a share of the window's.
+NARROW = "(max-width: 980px)"
+NARROW_STACK = (f"@media {NARROW} {{ :host {{ flex-direction: column !important; "
+                "height: auto !important; }} }}")
+NARROW_PLOT = (f"@media {NARROW} {{ :host {{ height: 340px !important; "
+               "width: 100% !important; }} }}")
+
+
+def extras(view: str, make_csv: Callable[[], str],
+           filename: str) -> tuple[pn.widgets.FileDownload, pn.pane.Markdown]:
+    """The download of a view's numbers as CSV, and its "about this picture" text."""
+    from ..about import about  # the words live beside the app, not in the views
+
+    download = pn.widgets.FileDownload(
+        callback=lambda: io.StringIO(make_csv()), filename=filename, label="CSV",
+        color="light", width=70, height=30, margin=(4, 4), css_classes=[f"csv-{view}"],
+        description="Download the numbers of this picture as a CSV file")
+    return download, about(view)

@@ -6,6 +6,7 @@ import numpy as np
 import panel as pn
 from bokeh.models import ColumnDataSource, HoverTool, NumeralTickFormatter
 
+from ..export import base_curves_csv
 from ..solution import BaseCurves, EnsembleCurve, Solution
 from .base import (
     BLUE,
@@ -13,6 +14,7 @@ from .base import (
     GREY,
     ORANGE,
     StickyRange,
+    extras,
     f32,
     ints,
     legend_html,
@@ -31,13 +33,17 @@ NETWORK = "force network"
 MEANFIELD = "mean field (eq. 12, 2-D)"
 JANSSEN = "Janssen slab (K = 1 − sin ε)"
 SATURATION = "saturation (mean field)"
+HYDROSTATIC = "no friction (like water): all the weight"
 #: The curves: label -> colour, width, dash.
 CURVE_STYLES = {
     NETWORK: (BLUE, 3.5, "solid"),
     MEANFIELD: (ORANGE, 3.0, "dashdot"),
     JANSSEN: (GREEN, 3.0, "dotted"),
     SATURATION: (GREY, 2.0, "dashed"),
+    HYDROSTATIC: ("#9a9a9a", 2.0, "solid"),
 }
+#: Labels written on the plot closer than this share of the y axis are pushed apart.
+LABEL_GAP = 0.07
 
 
 class BaseCurvePlot:
@@ -58,7 +64,7 @@ class BaseCurvePlot:
     def __init__(self) -> None:
         self.curves = ColumnDataSource(dict(xs=[], ys=[], label=[], color=[], width=[],
                                             dash=[]), name="curves")
-        self.texts = ColumnDataSource(dict(x=[], y=[], text=[]), name="curve-labels")
+        self.texts = ColumnDataSource(dict(x=[], y=[], text=[], align=[]), name="curve-labels")
         self.x = StickyRange("curve-x")
         self.y = StickyRange("curve-y")
         fig = styled_figure("base-curve", "column height (layers)", "base pressure (Pa)",
@@ -69,25 +75,42 @@ class BaseCurvePlot:
         self.band = ColumnDataSource(dict(x=[], low=[], high=[], mean=[]), name="ensemble")
         self._band = fig.varea("x", "low", "high", source=self.band, visible=False,
                                fill_color=ENSEMBLE_COLOR, fill_alpha=BAND_ALPHA)
-        lines = fig.multi_line("xs", "ys", source=self.curves, line_color="color",
-                               line_width="width", line_dash="dash")
+        fig.multi_line("xs", "ys", source=self.curves, line_color="color",
+                       line_width="width", line_dash="dash")
         self._mean = fig.line("x", "mean", source=self.band, visible=False,
                               line_color=ENSEMBLE_COLOR, line_width=3, line_dash="dashed")
-        fig.text("x", "y", text="text", source=self.texts, text_align="right",
+        fig.text("x", "y", text="text", source=self.texts, text_align="align",
                  text_baseline="bottom", text_font_size="14px", text_color="#333333",
                  y_offset=-3)
-        fig.add_tools(HoverTool(renderers=[lines], tooltips=[
-            ("", "@label"), ("layers", "$x{0}"), ("pressure", "$y{0,0} Pa")]))
+        # Each curve's own value under the cursor's column height: a line drawn
+        # transparent holds one row per layer, and the tooltip follows its x.
+        self.table = ColumnDataSource(dict(x=[], depth=[], network=[], meanfield=[],
+                                           janssen=[], hydrostatic=[]), name="curve-table")
+        probe = fig.line("x", "network", source=self.table, line_alpha=0.0)
+        fig.add_tools(HoverTool(renderers=[probe], mode="vline", tooltips=[
+            ("column height", "@x{0} layers, @depth{0.000} m"),
+            ("force network", "@network{0,0} Pa"), ("mean field", "@meanfield{0,0} Pa"),
+            ("Janssen", "@janssen{0,0} Pa"), ("no friction", "@hydrostatic{0,0} Pa")]))
         self.figure = fig
         self._curves: BaseCurves | None = None
+        self._low, self._high = 0.0, 1.0  # the curves' own extent, Pa
+        self._scene: dict | None = None
+        self._texts: dict[str, list] = dict(x=[], y=[], text=[])
         self._ensemble: EnsembleCurve | None = None
         self._panel: pn.Column | None = None
 
     def __panel__(self) -> pn.Column:
         if self._panel is None:
             self._panel = titled_plot(self.title, self.figure,
-                                      pn.pane.HTML(self.legend, width=290, margin=(30, 6)))
+                                      pn.pane.HTML(self.legend, width=290, margin=(30, 6)),
+                                      extras("basecurve", self.csv, "base-pressure.csv"))
         return self._panel
+
+    def csv(self) -> str:
+        """The curves on screen as CSV, at full precision."""
+        if self._curves is None:
+            return ""
+        return base_curves_csv(self._curves, self._scene, self._ensemble)
 
     def line(self, label: str) -> np.ndarray:
         """The pressures of one curve as the browser has them (for tests), Pa."""
@@ -95,6 +118,8 @@ class BaseCurvePlot:
 
     def update(self, solution: Solution) -> None:
         """Show the solution's curves and its ensemble; what did not change is not re-sent."""
+        self._compare_loads = solution.scene.get("compare") == "loads"
+        self._scene = solution.scene
         if solution.curves is not self._curves:
             self._curves = solution.curves
             self._show_curves(solution.curves)
@@ -110,11 +135,32 @@ class BaseCurvePlot:
         update_source(self.band, x=layers, low=f32(ensemble.low), high=f32(ensemble.high),
                       mean=f32(ensemble.mean))
         self._band.visible = self._mean.visible = True
-        self.y.fit(float(ensemble.low.min()), float(ensemble.high.max()))
+        # The axis holds the curves and the band together, so the curves stay in view.
+        self.y.fit(min(self._low, float(ensemble.low.min())),
+                   max(self._high, float(ensemble.high.max())))
+        self._band_text(ensemble)
+
+    def _band_text(self, ensemble: EnsembleCurve | None) -> None:
+        """The band's width at the base, written beside it: at small spreads the
+        packings differ by a few per cent, a band only a few pixels wide."""
+        texts = dict(self._texts)
+        if ensemble is not None and ensemble.mean.size:
+            i = ensemble.mean.size - 1
+            width = float(ensemble.high[i] - ensemble.low[i])
+            share = 100 * width / float(ensemble.mean[i]) if ensemble.mean[i] else 0.0
+            texts["x"] = [*texts["x"], float(i + 1)]
+            texts["y"] = [*texts["y"], float(ensemble.low[i])]
+            texts["text"] = [*texts["text"], f"5-95 % band at the base: {width:,.0f} Pa "
+                                              f"({share:.1f} % of the mean)"]
+        # Labels in the left half of the plot start at their point, others end there.
+        half = 0.5 * self.x.range.end
+        update_source(self.texts, x=f32(texts["x"]), y=f32(texts["y"]), text=texts["text"],
+                      align=["left" if x < half else "right" for x in texts["x"]])
 
     def _clear_ensemble(self) -> None:
         self._band.visible = self._mean.visible = False
         update_source(self.band, x=[], low=[], high=[], mean=[])
+        self._band_text(None)
 
     def _show_curves(self, curves: BaseCurves) -> None:
         n = ints(curves.layers)
@@ -123,6 +169,8 @@ class BaseCurvePlot:
         for i, (label, p) in enumerate(curves.compare):
             rows.append((label, n, p, (COMPARE_COLORS[-1 - i % len(COMPARE_COLORS)], 2.0,
                                        "solid")))
+        if curves.hydrostatic is not None:
+            rows.append((HYDROSTATIC, n, curves.hydrostatic, CURVE_STYLES[HYDROSTATIC]))
         if curves.saturation is not None:
             rows.append((SATURATION, [int(curves.layers[0]), last],
                          np.array([curves.saturation] * 2), CURVE_STYLES[SATURATION]))
@@ -132,14 +180,57 @@ class BaseCurvePlot:
         update_source(self.curves, xs=[r[1] for r in rows], ys=[f32(r[2]) for r in rows],
                       label=[r[0] for r in rows], color=[r[3][0] for r in rows],
                       width=f32([r[3][1] for r in rows]), dash=[r[3][2] for r in rows])
-        self.x.set(0.0, float(last + max(1, last // 50)))
-        self.y.fit(min(float(np.min(r[2])) for r in rows),
-                   max(float(np.max(r[2])) for r in rows))
-        texts = [(last, float(p[-1]), label) for label, p in curves.compare]
+        empty = np.zeros(0)
+        depth = curves.depth if curves.depth is not None else empty
+        update_source(self.table, x=n, depth=f32(depth), network=f32(curves.network),
+                      meanfield=f32(curves.meanfield), janssen=f32(curves.janssen),
+                      hydrostatic=f32(curves.hydrostatic if curves.hydrostatic is not None
+                                      else np.full(last, np.nan)))
+        end = float(last + max(1, last // 50))
+        self.x.set(0.0, end)
+        if depth.size:  # depth in metres beside layers (the tooltip has each one's)
+            label = f"column height (layers of ≈ {1e3 * float(depth[-1]) / last:.2g} mm)"
+            if self.figure.xaxis[0].axis_label != label:
+                self.figure.xaxis[0].axis_label = label
+        # The hydrostatic line grows without bound: it sets no axis of its own, so the
+        # curves of the model keep the plot.
+        fitted = [r for r in rows if r[0] != HYDROSTATIC]
+        self._low = min(float(np.min(r[2])) for r in fitted)
+        self._high = max(float(np.max(r[2])) for r in fitted)
+        self.y.fit(self._low, self._high)
+        texts = self._labels(curves, last)
         if curves.saturation is None:
             texts.append((last, 0.93 * self.y.range.end,
                           "no saturation without wall friction (φ = 0)"))
         else:
             texts.append((last, curves.saturation, f"saturation {curves.saturation:,.0f} Pa"))
-        update_source(self.texts, x=f32([t[0] for t in texts]), y=f32([t[1] for t in texts]),
-                      text=[t[2] for t in texts])
+        if not curves.compare and curves.load == "none" and self._compare_loads:
+            texts.append((last, 0.5 * self.y.range.end,
+                          "other loads: choose a uniform or point load on top first"))
+        self._texts = dict(x=[t[0] for t in texts], y=[t[1] for t in texts],
+                           text=[t[2] for t in texts])
+        self._band_text(self._ensemble)
+
+    #: Whether the scene asks to compare other loads (set by :meth:`update`).
+    _compare_loads = False
+
+    def _labels(self, curves: BaseCurves, last: int) -> list[tuple[float, float, str]]:
+        """Labels of the network and the compared curves, written where the curves lie
+        furthest apart (near the top for other loads, at the base for other widths) and
+        pushed apart where they would overlap."""
+        if not curves.compare:
+            return []
+        named = [(label, np.asarray(p, float)) for label, p in curves.compare]
+        named.append(("this scene", np.asarray(curves.network, float)))
+        stack = np.vstack([p for _, p in named])
+        at = int(np.argmax(stack.max(axis=0) - stack.min(axis=0)))
+        at = min(max(at, last // 6), last - 1)  # not on the y axis itself
+        gap = LABEL_GAP * (self.y.range.end - self.y.range.start)
+        order = sorted(range(len(named)), key=lambda k: stack[k, at])
+        placed: list[float] = []
+        for k in order:
+            y = float(stack[k, at])
+            if placed and y - placed[-1] < gap:
+                y = placed[-1] + gap
+            placed.append(y)
+        return [(at + 1, y, named[k][0]) for k, y in zip(order, placed, strict=True)]

@@ -14,9 +14,12 @@ import panel as pn
 from bokeh.models import ColumnDataSource, HoverTool, LinearColorMapper
 from bokeh.palettes import Inferno256
 
+from ..export import contact_forces_csv
 from ..solution import ContactForces, Packing, Solution
 from .base import (
     MM,
+    NARROW,
+    extras,
     f32,
     legend_html,
     line_swatch,
@@ -35,6 +38,9 @@ GRAIN_FILL, GRAIN_LINE, BASE_FILL = "#ecebe6", "#a3a3a3", "#8f8f8f"
 LOAD_COLOR = "#1b7f3b"
 MIN_WIDTH, MAX_WIDTH = 0.4, 5.0  # px: contact line width at f = 0 and at f = f_max
 TENSION_WIDTH = 2.5  # px
+#: On a narrow screen (a phone) the map takes the screen's width and a height of its own.
+NARROW_MAP = f"@media {NARROW} {{ :host {{ width: 100% !important; height: 640px !important; }} }}"
+NARROW_WIDTH = f"@media {NARROW} {{ :host {{ width: 100% !important; }} }}"
 WALL_WIDTH, LOAD_WIDTH = 5.0, 3.0  # px
 
 
@@ -85,6 +91,7 @@ class ForceMap:
         self.mode = "segments"
         self._key: tuple | None = None
         self._shown: ContactForces | None = None
+        self._scene: dict | None = None
         self._panel: pn.Column | None = None
 
         fig = styled_figure("force-map", "x (mm)", "height (mm)", match_aspect=True,
@@ -121,17 +128,28 @@ class ForceMap:
 
     def __panel__(self) -> pn.Column:
         if self._panel is None:
+            download, about = extras("forcemap", self.csv, "contact-forces.csv")
             self._panel = pn.Column(
-                pn.pane.HTML(self.title, margin=(4, 10, 0, 10)),
-                pn.pane.Bokeh(self.figure, sizing_mode="stretch_height", width=420),
+                pn.Row(pn.pane.HTML(self.title, margin=(4, 10, 0, 10)), download),
+                about,
+                pn.pane.Bokeh(self.figure, sizing_mode="stretch_height", width=420,
+                              stylesheets=[NARROW_WIDTH]),
                 pn.pane.HTML(self.legend, margin=(0, 10)),
-                sizing_mode="stretch_height", width=420,
+                sizing_mode="stretch_height", width=420, min_height=560,
+                stylesheets=[NARROW_MAP],
             )
         return self._panel
+
+    def csv(self) -> str:
+        """The forces on screen as CSV, at full precision."""
+        if self._shown is None:
+            return ""
+        return contact_forces_csv(self._shown, self._scene)
 
     def update(self, solution: Solution) -> None:
         """Draw the solution's contact forces; re-send positions only if the packing moved."""
         part = self.part(solution)
+        self._scene = solution.scene
         if part is self._shown:
             return
         self._shown = part

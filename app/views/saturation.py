@@ -6,14 +6,16 @@ points and fitted lines from the shipped experiments; the axes read in mm.
 
 from __future__ import annotations
 
+import html
 from collections.abc import Sequence
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, HoverTool, Label, NumeralTickFormatter
+from bokeh.models import ColumnDataSource, HoverTool, NumeralTickFormatter
 
 from granpack.saturation import SaturationView
 
+from ..export import saturation_csv
 from ..solution import Experiment, Solution
 from .base import (
     BLUE,
@@ -22,6 +24,7 @@ from .base import (
     MM,
     ORANGE,
     StickyRange,
+    extras,
     f32,
     legend_html,
     line_swatch,
@@ -33,6 +36,13 @@ from .base import (
 )
 
 COLORS = (BLUE, ORANGE, GREEN)
+
+
+class Note:
+    """The note on the model's lines, as text: shown in HTML above the legend."""
+
+    text = ""
+
 MARKERS = ("circle", "square", "triangle")
 JANSSEN = "Janssen, cylinder"
 
@@ -50,16 +60,18 @@ class SaturationPlot:
                                         name="model-marker")
         self.experiments = ColumnDataSource(dict(d=[], p=[], marker=[], line=[], fill=[],
                                                  label=[]), name="experiments")
-        self.fits = ColumnDataSource(dict(xs=[], ys=[], color=[]), name="experiment-fits")
+        self.fits = ColumnDataSource(dict(xs=[], ys=[], color=[], label=[]),
+                                     name="experiment-fits")
         self.x = StickyRange("saturation-x")
         self.y = StickyRange("saturation-y")
         fig = styled_figure("saturation-3d", "container diameter D (mm)",
                             "saturation pressure Pₙ (Pa)", x_range=self.x.range,
                             y_range=self.y.range)
         fig.yaxis.formatter = NumeralTickFormatter(format="0,0")
-        fig.multi_line("xs", "ys", source=self.fits, line_color="color", line_width=2)
-        fig.multi_line("xs", "ys", source=self.model, line_color="color", line_width=3,
-                       line_dash="dash")
+        fit_lines = fig.multi_line("xs", "ys", source=self.fits, line_color="color",
+                                   line_width=2)
+        model_lines = fig.multi_line("xs", "ys", source=self.model, line_color="color",
+                                     line_width=3, line_dash="dash")
         pts = fig.scatter("d", "p", source=self.experiments, marker="marker", size=11,
                           fill_color="fill", line_color="line", line_width=2)
         marks = fig.scatter("d", "p", source=self.markers, marker="diamond", size=20,
@@ -68,26 +80,38 @@ class SaturationPlot:
             HoverTool(renderers=[pts], tooltips=[("", "@label"), ("D", "@d{0.0} mm"),
                                                  ("Pₙ", "@p{0,0} Pa")]),
             HoverTool(renderers=[marks], tooltips=[("", "@label")]),
+            # The lines are straight: under the cursor, a few pixels from the line.
+            HoverTool(renderers=[model_lines, fit_lines], line_policy="interp",
+                      tooltips=[("", "@label"), ("D", "$x{0.0} mm"), ("Pₙ", "$y{0,0} Pa")]),
         )
-        self.note = Label(x=-10, y=10, x_units="screen", y_units="screen", text="",
-                          text_align="right", text_font_size="14px", text_color="#333333",
-                          background_fill_color="white", background_fill_alpha=0.8)
-        fig.add_layout(self.note)
+        # What the model's lines say, or why there are none: HTML above the legend,
+        # where it can neither leave the canvas nor hide a point.
+        self.note = Note()
         self.figure = fig
         self.legend = self._legend(())
         self._legend_pane = pn.pane.HTML(self.legend, width=290, margin=(30, 6))
         self._data_top = 0.0
+        self._no_lines = False
+        self._scene: dict | None = None
         self._experiments: tuple[Experiment, ...] | None = None
         self._shown: SaturationView | None = None
         self._panel: pn.Column | None = None
 
     def __panel__(self) -> pn.Column:
         if self._panel is None:
-            self._panel = titled_plot(self.title, self.figure, self._legend_pane)
+            self._panel = titled_plot(self.title, self.figure, self._legend_pane,
+                                      extras("saturation", self.csv, "saturation-fig7.csv"))
         return self._panel
+
+    def csv(self) -> str:
+        """The lines and points on screen as CSV, at full precision."""
+        if self._shown is None:
+            return ""
+        return saturation_csv(self._shown, self._experiments or (), self._scene)
 
     def update(self, solution: Solution) -> None:
         """Redraw what changed: the experiments (rarely), the model's lines and markers."""
+        self._scene = solution.scene
         if solution.experiments is not self._experiments:
             self._experiments = solution.experiments
             self._show_experiments(solution.experiments)
@@ -124,10 +148,21 @@ class SaturationPlot:
         update_source(self.experiments, **points)
         update_source(self.fits, xs=[f32(e.fit_diameter * MM) for e in experiments],
                       ys=[f32(e.fit_pressure) for e in experiments],
-                      color=[COLORS[i % len(COLORS)] for i in range(len(experiments))])
+                      color=[COLORS[i % len(COLORS)] for i in range(len(experiments))],
+                      label=[f"{e.label}: {e.fit_label}" for e in experiments])
         self._data_top = max(points["p"], default=0.0)
         self.legend = self._legend(experiments)
-        self._legend_pane.object = self.legend
+        self._legend_pane.object = self._with_note()
+
+    def _with_note(self) -> str:
+        if not self.note.text:
+            return self.legend
+        # Amber when the model draws no line at all, so the empty plot is explained.
+        style = ("background:#fff3cd;border:1px solid #d39e00;" if self._no_lines
+                 else "background:#eef4fa;border:1px solid #b8d0e8;")
+        return (f'<div class="saturation-note" style="{style}padding:4px 6px;'
+                f'border-radius:4px;margin-bottom:6px;font-size:14px">'
+                f'{html.escape(self.note.text)}</div>{self.legend}')
 
     def _show_model(self, view: SaturationView) -> None:
         lines = view.lines
@@ -150,5 +185,7 @@ class SaturationPlot:
         if lines:
             self.x.set(0.0, max(float(ln.diameter[-1]) * MM for ln in lines))
         self.y.fit(min(pressures, default=0.0), max([self._data_top, *pressures]))
-        if self.note.text != view.note:
-            self.note.text = view.note
+        no_lines = not lines
+        if self.note.text != view.note or self._no_lines != no_lines:
+            self.note.text, self._no_lines = view.note, no_lines
+            self._legend_pane.object = self._with_note()

@@ -1,16 +1,23 @@
 """The status line: what was computed, by which fidelity level, and how long it took.
 
-Drawn on a canvas, not as HTML: changing the text of an HTML element makes the browser
-recompute the style of the whole page before the plots can paint, which costs tens of
-milliseconds on every redraw. The same source carries the scene's URL query, so that
-the address bar follows the picture without a round trip (:meth:`follow_address_bar`).
+Plain HTML text, so that it wraps and can be selected and copied. It is a small
+component whose script sets the text of its one element in place: a Panel HTML pane
+would replace its content and have Bokeh lay out the whole page again before the plots
+can paint, tens of milliseconds on every redraw. A data source, with no view of its
+own, carries the same text, the scene's URL query, so that the address bar follows the
+picture without a round trip (:meth:`follow_address_bar`), and a count of the pictures
+drawn, by which a browser can tell a new one.
 """
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import panel as pn
+import param
 from bokeh.models import ColumnDataSource, CustomJS, Range1d
 from bokeh.plotting import figure
+from panel.custom import JSComponent
 
 from ..solution import EnsembleCurve, Solution
 
@@ -53,27 +60,45 @@ def status_text(solution: Solution) -> str:
     )
 
 
+class StatusText(JSComponent):
+    """A line of selectable text that the browser updates in place."""
+
+    text = param.String("")
+
+    _esm = """
+    export function render({ model, el }) {
+      const line = document.createElement("div");
+      line.className = "status-text";
+      line.textContent = model.text;
+      model.on("text", () => { line.textContent = model.text; });
+      el.append(line);
+    }
+    """
+    _stylesheets: ClassVar[list[str]] = [""":host { display: block; }
+      .status-text { font-size: 15px; line-height: 1.3; color: #333; user-select: text;
+                     overflow-wrap: anywhere; max-height: 2.6em; overflow-y: auto; }"""]
+
+
 class StatusBar:
-    """One line of text under the plots, and the scene's query for the address bar."""
+    """A line of text under the plots, and the scene's query for the address bar."""
 
     def __init__(self) -> None:
-        # ``redraw`` counts the pictures drawn, so that a browser can tell a new one.
         self.source = ColumnDataSource(dict(x=[0.0], y=[0.5], text=[""], query=[""],
                                             redraw=[0]), name="status")
-        fig = figure(height=30, sizing_mode="stretch_width", toolbar_location=None,
+        # The source's holder in the document: never shown, never painted.
+        fig = figure(height=10, width=10, toolbar_location=None, visible=False,
                      x_range=Range1d(0.0, 1.0), y_range=Range1d(0.0, 1.0),
-                     min_border=0, outline_line_color=None, name="status-bar")
-        fig.axis.visible = False
-        fig.grid.visible = False
-        fig.text("x", "y", text="text", source=self.source, text_font_size="15px",
-                 text_baseline="middle", text_color="#333333", x_offset=10)
+                     name="status-bar")
+        fig.scatter("x", "y", source=self.source, size=0)
         self.figure = fig
-        self._panel: pn.pane.Bokeh | None = None
+        self.line = StatusText(sizing_mode="stretch_width", margin=(2, 10),
+                               css_classes=["status-line"])
+        self._panel: pn.Column | None = None
 
-    def __panel__(self) -> pn.pane.Bokeh:
+    def __panel__(self) -> pn.Column:
         if self._panel is None:
-            self._panel = pn.pane.Bokeh(self.figure, sizing_mode="stretch_width", height=30,
-                                        margin=(0, 10))
+            self._panel = pn.Column(self.line, pn.pane.Bokeh(self.figure, visible=False),
+                                    sizing_mode="stretch_width", margin=0)
         return self._panel
 
     @property
@@ -82,8 +107,10 @@ class StatusBar:
 
     def update(self, solution: Solution) -> None:
         """Say what ``solution`` shows, and put its scene in the address bar."""
-        self.source.data.update(text=[status_text(solution)], query=[solution.query],
+        text = status_text(solution)
+        self.source.data.update(text=[text], query=[solution.query],
                                 redraw=[self.source.data["redraw"][0] + 1])
+        self.line.text = text
 
     def follow_address_bar(self) -> None:
         """Keep ``?query`` of the page's address in step with the scene on screen.

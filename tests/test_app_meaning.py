@@ -1,0 +1,193 @@
+"""A page a class and an engineer can use: links that always open a picture, plots that
+say what they show, the numbers to take away; without a browser."""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+import itertools
+from urllib.parse import parse_qs
+
+import numpy as np
+import panel as pn
+import pytest
+from bokeh.models import HoverTool
+
+import granpack
+from app import about
+from app.explorer import Explorer
+from app.page import CONTROLS, build_page
+from app.scene import EPS_SLIDER_END, PHI_SLIDER_END, R_RATIO_SLIDER_START, Scene
+from app.solve import Solver, refusal
+from app.views.basecurve import HYDROSTATIC, NETWORK, SATURATION
+from granpack.meanfield2d import meanfield_curve, meanfield_saturation
+
+
+@pytest.mark.parametrize("query", [{"eps": "30", "layers": "20000"},
+                                   {"eps": "80", "m": "abc", "layers": "5000000"}])
+def test_a_link_the_model_cannot_solve_still_opens_a_picture_with_a_note(query):
+    page = build_page(query)
+    explorer = page.explorer
+    assert explorer.solution is not None and explorer.solution.contacts.forces.size
+    assert explorer.message.startswith("The link was adjusted") or "could not draw" in \
+        explorer.message
+    assert explorer.message  # a note says what was changed
+
+
+def test_every_setting_is_in_the_link_and_a_link_sets_them_back():
+    explorer = build_page({"ensemble": "true", "packings": "40", "phi": "20"}).explorer
+    assert explorer.settings.ensemble and explorer.settings.packings == 40
+    query = {k: v[0] for k, v in parse_qs(explorer.solution.query).items()}
+    assert set(query) >= set(Scene.names()) | set(explorer.settings.names())
+    assert query["ensemble"] == "True" and query["packings"] == "40"
+    again = build_page(query).explorer
+    assert again.settings.values() == explorer.settings.values()
+    assert again.good == explorer.good
+    bad = build_page({"packings": "-3"}).explorer
+    assert bad.settings.packings == 200 and "packings" in bad.message
+
+
+@pytest.mark.parametrize("spread", [0.0, 0.05, 0.2])
+def test_the_saturation_line_is_where_the_mean_field_curve_ends(spread):
+    column = granpack.Column2D(10, 3000, 15.0, 15.0, spread=spread, seed=1)
+    end = meanfield_curve(column, 0.0)[-1]
+    # Each layer's own angles make the curve wander about the limit of the mean angles:
+    # by 0.3 % at spread 0.05 and 1.4 % at 0.2 (the issue saw 4.4 % and 18 %).
+    assert meanfield_saturation(column) == pytest.approx(end, rel=0.02)
+
+
+def test_the_ensemble_keeps_the_curves_in_view_and_says_how_wide_its_band_is():
+    e = Explorer()
+    assert e.request("spread", 0.2)
+    curve = e.views.basecurve
+    top = curve.y.range.end
+    assert e.request("ensemble", True)
+    assert curve.y.range.end >= max(max(np.max(p) for p in curve.curves.data["ys"]
+                                        if len(p) and p is not None), 0) * 0.99
+    assert curve.y.range.end == top  # the band lies inside the curves' axis
+    band = [t for t in curve.texts.data["text"] if t.startswith("5-95 % band")]
+    assert len(band) == 1 and "% of the mean" in band[0]
+
+
+def test_the_fig7_note_is_html_beside_the_plot_and_says_why_there_are_no_lines():
+    e = Explorer()
+    pane = e.views.saturation._legend_pane
+    assert "saturation-note" in pane.object and "B = " in pane.object
+    assert e.request("phi", 0.0)
+    assert "no saturation without wall friction" in pane.object
+    assert "#fff3cd" in pane.object  # amber: the empty plot is explained
+    assert not e.views.saturation.model.data["xs"]
+
+
+def test_the_compared_curves_and_this_scene_are_labelled_apart():
+    e = Explorer()
+    for preset in ("fig4", "fig5"):
+        e.apply_preset(preset)
+        texts = e.views.basecurve.texts.data
+        labels = [(y, t) for y, t in zip(texts["y"], texts["text"], strict=True)
+                  if not t.startswith("saturation")]
+        assert "this scene" in [t for _, t in labels]
+        ys = sorted(y for y, _ in labels)
+        span = e.views.basecurve.y.range.end
+        assert all(b - a >= 0.06 * span for a, b in itertools.pairwise(ys))
+
+
+def test_the_tooltips_read_each_curves_value_and_the_fig7_lines():
+    e = Explorer()
+    curve = e.views.basecurve
+    hover = [t for t in curve.figure.tools if isinstance(t, HoverTool) and t.mode == "vline"]
+    assert len(hover) == 1
+    fields = " ".join(v for _, v in hover[0].tooltips)
+    for column in ("@network", "@meanfield", "@janssen", "@hydrostatic", "@depth"):
+        assert column in fields
+    table = curve.table.data
+    np.testing.assert_allclose(table["network"], curve.line(NETWORK), rtol=1e-6)
+    assert len(table["depth"]) == e.scene.layers
+    fig7 = [t for t in e.views.saturation.figure.tools if isinstance(t, HoverTool)]
+    names = {r.data_source.name for t in fig7 for r in t.renderers}
+    assert {"model-lines", "experiment-fits"} <= names
+
+
+def test_without_friction_the_base_carries_all_the_weight():
+    e = Explorer()
+    curve = e.views.basecurve
+    assert HYDROSTATIC in curve.curves.data["label"]
+    assert e.request("phi", 0.0)
+    np.testing.assert_allclose(curve.line(HYDROSTATIC), curve.line(NETWORK), rtol=1e-5)
+
+
+def test_the_sliders_offer_only_what_the_model_accepts():
+    for spread in (0.0, 0.2, 0.4):
+        for seed in (1, 2, 3):
+            values = {**Scene().values(), "spread": spread, "seed": seed}
+            assert refusal({**values, "eps": EPS_SLIDER_END}) is None
+            assert refusal({**values, "phi": PHI_SLIDER_END}) is None
+            assert refusal({**values, "r_ratio": R_RATIO_SLIDER_START}) is None
+    assert Scene.param.eps.softbounds[1] == EPS_SLIDER_END
+    e = Explorer()
+    assert e.solution.limits["eps_max"] > EPS_SLIDER_END
+
+
+def test_refusals_explain_the_models_words():
+    text = about.gloss("Refused eps = 40: theta + eps must stay below 90 degrees.")
+    assert "θ, the angle at which the grains stack" in text and "ε" in text
+    page = build_page({"r_ratio": "1.5"})
+    assert "delta" in page.explorer.message
+    notices = [p.object for p in page.select(pn.pane.HTML) if "notice-refused" in str(p.object)]
+    assert len(notices) == 1 and "container's radius" in html.unescape(notices[0])
+
+
+def test_compare_other_loads_without_a_load_says_what_to_do():
+    e = Explorer()
+    assert e.request("compare", "loads")
+    assert any("choose a uniform or point load" in t
+               for t in e.views.basecurve.texts.data["text"])
+
+
+def test_the_axes_do_not_depend_on_what_was_shown_before():
+    e = Explorer()
+    e.apply_preset("fig5")
+    e.apply_preset("fig7")
+    fresh = Explorer()
+    fresh.apply_preset("fig7")
+    for view in ("basecurve", "saturation"):
+        a, b = getattr(e.views, view), getattr(fresh.views, view)
+        assert (a.y.range.start, a.y.range.end) == (b.y.range.start, b.y.range.end), view
+
+
+def test_the_csv_of_each_plot_holds_what_it_draws():
+    e = Explorer()
+    rows = [r for r in csv.reader(io.StringIO(e.views.basecurve.csv())) if r[0][:1] != "#"]
+    header, body = rows[0], rows[1:]
+    network = np.array([float(r[header.index("network_Pa")]) for r in body])
+    np.testing.assert_allclose(network, e.solution.curves.network, rtol=1e-12)
+    assert "saturation_Pa" in header and "depth_m" in header and "no_friction_Pa" in header
+    forces = [r for r in csv.reader(io.StringIO(e.views.forcemap.csv())) if r[0][:1] != "#"]
+    assert len(forces) - 1 == e.solution.contacts.forces.size
+    fig7 = e.views.saturation.csv()
+    assert "model eq. 19" in fig7 and "measured" in fig7 and "fit" in fig7
+
+
+def test_every_control_has_help_and_every_view_an_about_text():
+    assert set(CONTROLS) - set(about.HELP) <= {"dem", "protocol", "fit_eps"}
+    for view in ("forcemap", "basecurve", "saturation"):
+        text = about.text(view)
+        assert len(text) > 300
+        assert "$" in text or view == "forcemap"
+    words = about.text("forcemap") + about.text("basecurve") + about.text("saturation")
+    for must in ("force chain", "walls carry", "line chart", "Which to believe",
+                 "internal friction"):
+        assert must in words
+
+
+def test_grain_size_and_density_scale_the_pressures():
+    solver = Solver()
+    base = solver.solve(Scene().values()).curves.network[-1]
+    heavy = solver.solve({**Scene().values(), "density": 5000.0}).curves.network[-1]
+    assert heavy == pytest.approx(2 * base, rel=1e-9)
+    column = granpack.Column2D(10, 60, 15.0, 15.0, spread=0.05, seed=1, r_m=5e-3)
+    small = solver.solve({**Scene().values(), "grain_mm": 10.0})
+    np.testing.assert_allclose(small.curves.network,
+                               granpack.solve_network(column, "none", 0.0).base_pressure)
+    assert SATURATION in Explorer().views.basecurve.curves.data["label"]
