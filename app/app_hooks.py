@@ -5,11 +5,13 @@ from __future__ import annotations
 from typing import Any
 
 from .scene import Scene
+from .serving import install_room_guards
 from .solve import Solver
 
 
 def on_server_loaded(server_context: Any) -> None:
     """Solve the default scene once before the first tab opens: granpack's compiled
     sweep loads on its first call (0.2 to 0.5 s), which would otherwise fall on the
-    first student's first picture."""
+    first student's first picture. The room's guards are in place before any page."""
+    install_room_guards()
     Solver().solve(Scene())

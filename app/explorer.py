@@ -94,6 +94,19 @@ class Explorer(param.Parameterized):
         owner.param.update(**{name: value})
         return getattr(owner, name) == value
 
+    def refuse(self, name: str, value: object) -> None:
+        """Say that ``value`` for parameter ``name`` was refused, in the words of its
+        range, and apply nothing: for a value refused before it reached the parameter
+        (by Bokeh's typed property, or as no index of a button group)."""
+        owner = type(self.owner(name))
+        try:
+            owner.check(name, value)
+            reason = f"{name} must be {owner.describe(name)}; got {value!r}"
+        except (TypeError, ValueError) as exc:
+            reason = str(exc)
+        kept = getattr(self.owner(name), name) if name in SETTINGS else self.good[name]
+        self.message = f"Refused: {reason}. The picture still shows {name} = {fmt(kept)}."
+
     def release(self) -> None:
         """Let go of every array: the session is gone. Stops its ensemble at once."""
         self.runner.cancel()

@@ -45,6 +45,10 @@ NOTICE_STYLE = {
     "caption": "background:#e7f1fb;border:2px solid #7fb0dd;color:#123a5e;",
     "hint": "background:#f5f5f2;border:2px solid #e0e0da;color:#4a4a4a;",
 }
+#: Shown when the server is gone (stopped, restarted, the network lost): the page no
+#: longer answers, and only a reload opens a new session.
+DISCONNECTED = ("The explorer has lost its server: nothing you change is drawn any more. "
+                "Reload the page once the server is running again.")
 HINT = ("Drag a slider or type a value: the pictures redraw at once. "
         "The buttons above show the paper's figures.")
 
@@ -154,7 +158,12 @@ def _guard(explorer: Explorer,
     def bokeh_refused(model: Model, attr: str, value: object) -> None:
         name = control_of(model)
         if name in controls:
-            refuse(name, value)
+            # A value Bokeh refused is never applied, even if the parameter would take it
+            # (a button group's ``active: "uniform"``): only said and put back.
+            with pn.io.hold():
+                explorer.refuse(name, value)
+                for part in parts(controls[name]):
+                    _put_back(part, getattr(explorer.owner(name), name))
             serving.resend(model, attr)
     return bokeh_refused
 
@@ -196,7 +205,8 @@ def _meta_viewport() -> None:
 def configure() -> None:
     """Load Panel's extensions for a served page, with fonts sized for a projector."""
     # Bokeh widgets read their font size from this variable, through their shadow roots.
-    pn.extension(design="native", global_css=[":root { --bokeh-font-size: 16px; }"])
+    pn.extension(design="native", global_css=[":root { --bokeh-font-size: 16px; }"],
+                 disconnect_notification=DISCONNECTED)
     install_patch_guard()
 
 

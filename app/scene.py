@@ -33,9 +33,17 @@ ANGLE_STEP = 0.5
 #: saturates within a few hundred layers, so 1e5 layers is far past it.
 MAX_SCENE_M = 1000
 MAX_SCENE_LAYERS = 100_000
-#: The explorer solves and draws at most this many contacts (layers x 2m), so that a
-#: redraw stays within about a second and one picture holds at most about 30 MB.
-MAX_DRAWN_CONTACTS = 1_000_000
+#: The explorer solves and draws at most this many contacts (layers x 2m): a redraw of
+#: one session runs on the event loop every session shares, and at a million contacts
+#: it held the others up for 0.4 to 0.5 s on a laptop's core; at this cap, about 0.1 s.
+MAX_DRAWN_CONTACTS = 250_000
+#: Compared base curves cost a solve and a drawn curve each: at most this many
+#: contacts x (1 + compared curves), so that "other loads" (4 more) on the deepest
+#: column does not cost five pictures' time.
+MAX_DRAWN_COST = 500_000
+#: Base curves drawn beside the scene's own for each choice of ``compare`` (solve.py's
+#: COMPARE_LOADS and COMPARE_WIDTHS).
+COMPARED_CURVES = {"none": 0, "loads": 4, "widths": 2}
 #: A million grain weights on each top grain: far beyond any load worth drawing, and
 #: inside the model's 1e12 N for every column the explorer draws.
 MAX_MAGNITUDE = 1e6
@@ -143,7 +151,7 @@ class Bounded(param.Parameterized):
             try:
                 value = round(float(value), 9) if math.isfinite(value) else value
             except OverflowError:  # an integer of hundreds of digits: past every bound
-                value = math.copysign(math.inf, value)
+                value = math.inf if value > 0 else -math.inf
         kind = numbers.Integral if integral else numbers.Real
         if isinstance(value, bool | np.bool_) or not isinstance(value, kind):
             raise TypeError(f"{name} must be a {'whole' if integral else 'real'} number in "
@@ -346,12 +354,19 @@ class EnsembleSettings(Bounded):
 
 
 def check_drawable(values: Mapping[str, Any]) -> None:
-    """Refuse a scene of more than MAX_DRAWN_CONTACTS contacts, naming the cap."""
+    """Refuse a scene of more than MAX_DRAWN_CONTACTS contacts, or past MAX_DRAWN_COST
+    with its compared curves, naming the cap."""
     contacts = values["layers"] * 2 * values["m"]
     if contacts > MAX_DRAWN_CONTACTS:
         raise ValueError(
             f"layers × 2m must be at most {MAX_DRAWN_CONTACTS:,} contacts for the explorer "
             f"to draw; got {values['layers']:,} × 2 × {values['m']:,} = {contacts:,}"
+        )
+    curves = 1 + COMPARED_CURVES.get(values.get("compare", "none"), 0)
+    if contacts * curves > MAX_DRAWN_COST:
+        raise ValueError(
+            f"layers × 2m × (1 + compared curves) must be at most {MAX_DRAWN_COST:,} for the "
+            f"explorer to draw; got {contacts:,} × {curves} = {contacts * curves:,}"
         )
 
 

@@ -14,6 +14,11 @@ explorer say why, in the words of :meth:`Scene.check`. A value of the wrong type
 string for a number) is refused earlier, by Bokeh's typed model properties, while the
 patch is applied; ``panel_workarounds.install_patch_guard`` catches that refusal, hands
 the value to the session's refusal handler for the same message, and the session goes on.
+
+Before any of that, :func:`install_room_guards` makes the server take only what a page
+sends (``guards.py``): a message no page sends closes its connection, a session's patches
+go through one at a time, paced by the cost of its last redraw, and a page is served
+only for the server's own Host and within the caps on sessions per address and in all.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ import ctypes
 import ctypes.util
 import gc
 import logging
+import os
 import sys
 import weakref
 from collections.abc import Callable
@@ -33,6 +39,7 @@ from bokeh.model import Model
 from panel.io.state import set_curdoc
 from tornado.ioloop import IOLoop
 
+from . import panel_workarounds
 from .background import JobRunner
 from .panel_workarounds import forget_links, on_refused_patch
 
@@ -51,6 +58,29 @@ if not log.handlers:  # ``panel serve`` configures only Bokeh's own logger
 COUNT_AFTER = 0.5
 #: Explorers of sessions not yet destroyed (weak: a destroyed one must be collectable).
 _alive: weakref.WeakSet = weakref.WeakSet()
+#: Seconds the last redraw of each session's document took.
+_costs: weakref.WeakKeyDictionary[Document, float] = weakref.WeakKeyDictionary()
+#: Environment variables that set the caps (``python -m app.room`` sets them).
+MAX_SESSIONS_ENV, MAX_PER_CLIENT_ENV = "GRANPACK_MAX_SESSIONS", "GRANPACK_MAX_PER_CLIENT"
+
+
+def redraw_cost(doc: Document) -> float:
+    """Seconds the last redraw of ``doc``'s explorer took (0 before the first)."""
+    return _costs.get(doc, 0.0)
+
+
+def install_room_guards() -> None:
+    """Everything a served room needs before its first page: what a websocket may send,
+    the caps on sessions (from the environment, else ``guards``' defaults), the Host
+    check, and the closed ``/components`` route."""
+    doors = panel_workarounds.doors
+    doors.total = int(os.environ.get(MAX_SESSIONS_ENV, doors.total))
+    doors.per_client = int(os.environ.get(MAX_PER_CLIENT_ENV, doors.per_client))
+    panel_workarounds.install_patch_guard()
+    panel_workarounds.install_message_guard(redraw_cost)
+    panel_workarounds.install_session_doors()
+    panel_workarounds.install_component_guard()
+    log.info("granpack: at most %d sessions, %d per address", doors.total, doors.per_client)
 
 
 def _libc_trim() -> Callable[[int], int] | None:
@@ -120,12 +150,20 @@ def attach(explorer: Explorer, page: pn.viewable.Viewable | None = None,
     explorer_ref, doc_ref = weakref.ref(explorer), weakref.ref(doc)
     page_ref = weakref.ref(page) if page is not None else lambda: None
 
+    def redrawn(*_: Any) -> None:
+        held, shown_doc = explorer_ref(), doc_ref()
+        if held is not None and shown_doc is not None and held.solution is not None:
+            _costs[shown_doc] = held.solution.seconds
+
+    explorer.param.watch(redrawn, "status")
+
     def destroyed(session_context: Any) -> None:
         held, gone, shown = explorer_ref(), doc_ref(), page_ref()
         if held is not None:
             held.release()
         if gone is not None:  # the handler holds the explorer, which holds the document
             on_refused_patch(gone, None)
+            panel_workarounds.forget_onload(gone)
         if shown is not None:
             forget_links(shown)
         del held, gone, shown

@@ -159,7 +159,7 @@ def test_a_refused_combination_keeps_the_picture_and_says_why(e):
     ("spread", math.nan, "spread must be a finite number in [0, 0.4]"),
     ("phi", 80.0, "phi must stay below theta + eps"),
     ("r_ratio", 2.0, "must be at least sqrt(3)"),
-    ("layers", 100_000, "at most 1,000,000 contacts for the explorer to draw"),
+    ("layers", 100_000, "at most 250,000 contacts for the explorer to draw"),
 ])
 def test_values_out_of_range_are_refused_with_the_parameter_and_its_range(e, name, value,
                                                                           says):

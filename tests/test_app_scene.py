@@ -80,20 +80,20 @@ def test_a_link_out_of_range_opens_the_nearest_valid_scene():
                                     "spread": "0.3"}, refusal)
     assert scene.m == 1 and scene.layers == MAX_SCENE_LAYERS
     assert scene.load == "none" and scene.seed == Scene().seed and scene.spread == 0.3
-    assert "m = -3 lies outside [1, 1000]; took 1" in note
-    assert "layers = 2e7 lies outside [1, 100000]; took 100000" in note
-    assert "load = pt is not one of none, uniform, point" in note
-    assert "seed = x is not a number in [0, 9.22337e+18]; kept 1" in note
+    assert "m lies outside [1, 1000]; took 1" in note
+    assert "layers lies outside [1, 100000]; took 100000" in note
+    assert "load is not one of none, uniform, point" in note
+    assert "seed is not a number in [0, 9.22337e+18]; kept 1" in note
     # In range each, but more than the explorer draws together: only layers moves back.
     scene, note = scene_from_query({"layers": "1e5", "m": "20"}, refusal)
     assert scene.m == 20 and scene.layers == MAX_DRAWN_CONTACTS // 40
-    assert "at most 1,000,000 contacts for the explorer to draw" in note
+    assert f"at most {MAX_DRAWN_CONTACTS:,} contacts for the explorer to draw" in note
     assert refusal(scene.values()) is None
 
 
 def test_a_link_past_a_range_and_a_limit_moves_only_that_parameter():
     scene, note = scene_from_query({"phi": "95"}, refusal)
-    assert "phi = 95 lies outside [0, 90) degrees; took 89.5" in note
+    assert "phi lies outside [0, 90) degrees; took 89.5" in note
     assert "the model refuses this scene (phi must stay below theta + eps" in note
     column = column_of(scene.values())
     limit = math.degrees(float(column.theta.min())) + column.eps

@@ -120,7 +120,7 @@ def test_refusal_names_what_the_model_refuses_without_a_solve():
     assert refusal(scene()) is None
     assert "theta + eps must stay below 90 degrees" in refusal(scene(eps=40.0))
     assert "must be at least sqrt(3)" in refusal(scene(r_ratio=2.0))
-    assert "at most 1,000,000 contacts" in refusal(scene(m=1000, layers=1000))
+    assert "at most 250,000 contacts" in refusal(scene(m=1000, layers=1000))
     assert "m must lie in" in refusal(scene(m=0))
 
 

@@ -14,7 +14,6 @@ import pytest
 from served import (
     FIND,
     GET,
-    MAX_MESSAGE_BYTES,
     SEND,
     open_explorer,
     scene,
@@ -22,6 +21,7 @@ from served import (
 )
 
 from app.explorer import Explorer
+from app.guards import MAX_MESSAGE_BYTES
 from app.scene import (
     MAX_DRAWN_CONTACTS,
     MAX_ROOM_PACKINGS,

@@ -25,7 +25,8 @@ def test_two_sessions_keep_their_own_scenes(server, browser):
         a.locator(".control-ensemble input").check()
         a.wait_for_function(f"() => ({STATUS[6:]}).includes('ensemble of 200 packings')",
                             timeout=60_000)
-        assert scene(a) == {**a_before, "phi": "15.5"}
+        # The link holds the ensemble's switch too.
+        assert scene(a) == {**a_before, "phi": "15.5", "ensemble": "True"}
         assert scene(b) == {**b_before, "layers": "80"}
         assert a.evaluate(BAND_SIZE) == 60
         assert b.evaluate(BAND_SIZE) == 0

@@ -1,0 +1,376 @@
+"""What a room's server takes from a websocket, checked before Bokeh reads any of it.
+
+A page of the explorer sends the server very little: new values of its controls
+(``value``/``value_throttled`` of a slider or number box, ``active`` of a button group
+or checkbox), clicks of its buttons, and the few properties BokehJS itself reports (plot
+ranges and sizes, the browser's settings). :func:`read_message` lets through only
+that, before Bokeh deserialises anything: a message of another type, with binary
+buffers or past :data:`MAX_MESSAGE_BYTES` is refused whole (the connection is closed);
+an event that changes a data source, adds or removes a root, names an attribute the
+page never sends, a model of another document, or carries a typed payload (an ndarray,
+bytes, a map) is dropped, and the rest of the message goes on. A value of the right
+shape that Bokeh's typed property would refuse never reaches Bokeh either: it goes to
+the page's refusal handler, which says why and puts the control back.
+
+Within one message a burst collapses: of several changes of one property only the last
+is kept, of several clicks only the last. Between messages, :class:`Gate` lets one
+patch of a session through at a time and merges the ones that arrive meanwhile.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from bokeh.document import Document
+from bokeh.model import Model
+from bokeh.models import Checkbox, FileInput, LayoutDOM, RadioButtonGroup, Range
+from bokeh.models.widgets import AbstractSlider, InputWidget
+
+log = logging.getLogger("granpack.serving.guards")  # through serving's handler
+
+#: Characters of one whole message, header, metadata and content together (a page sends
+#: no binary buffers). A slider move is under 300; the largest a page sends is a curve
+#: file to fit, whose text comes base64-encoded in one message: 1 MB holds some 700 kB
+#: of CSV, tens of thousands of rows.
+MAX_MESSAGE_BYTES = 1_000_000
+#: Characters of one text value: a page sends only short ones (a time zone, a language).
+MAX_TEXT = 256
+#: Events in one message: a page sends one or two at a time.
+MAX_EVENTS = 100
+#: Characters of a refusal as it is logged.
+LOG_CHARS = 200
+#: Message types a page sends.
+MSGTYPES = frozenset({"PATCH-DOC", "PULL-DOC-REQ", "SERVER-INFO-REQ"})
+#: Bokeh events a page sends: the button's click, and the one BokehJS sends once drawn.
+EVENTS = frozenset({"button_click", "document_ready"})
+#: Values BokehJS writes as a typed number: nan and the infinities.
+NUMBERS = frozenset({"nan", "inf", "+inf", "-inf", "infinity", "-infinity"})
+
+
+def _kinds(*types: type) -> Callable[[Model], bool]:
+    return lambda model: isinstance(model, types)
+
+
+def _named(*names: str) -> Callable[[Model], bool]:
+    return lambda model: type(model).__view_model__ in names
+
+
+#: Attributes a page sends, and the models it sends them for.
+ATTRS: dict[str, Callable[[Model], bool]] = {
+    "value": _kinds(AbstractSlider, InputWidget),
+    "value_throttled": _kinds(AbstractSlider, InputWidget),
+    "active": _kinds(RadioButtonGroup, Checkbox),
+    "filename": _kinds(FileInput), "mime_type": _kinds(FileInput),
+    "start": _kinds(Range), "end": _kinds(Range),
+    **{size: _kinds(LayoutDOM) for size in (
+        "inner_width", "inner_height", "outer_width", "outer_height", "visible")},
+    **{info: _named("BrowserInfo") for info in (
+        "dark_mode", "device_pixel_ratio", "language", "webdriver", "timezone",
+        "timezone_offset", "webgl")},
+    **{part: _named("Location") for part in (
+        "href", "hostname", "pathname", "protocol", "port", "search", "hash", "reload")},
+}
+
+
+class Refused(Exception):
+    """A message no page sends: its connection is closed."""
+
+
+def short(text: object, chars: int = LOG_CHARS) -> str:
+    """``text`` as one log line: no line breaks, at most ``chars`` characters."""
+    line = " ".join(str(text).split())
+    return line if len(line) <= chars else line[:chars] + f"… ({len(line):,} chars)"
+
+
+def plain(value: object, long: bool = False) -> bool:
+    """Whether ``value`` is a JSON scalar a control sends: no typed payload, no map, no
+    text past MAX_TEXT unless ``long`` (a file's contents, bounded by the message)."""
+    if value is None or isinstance(value, bool | int | float):
+        return True
+    if isinstance(value, str):
+        return long or len(value) <= MAX_TEXT
+    return (isinstance(value, dict) and set(value) == {"type", "value"}
+            and value["type"] == "number" and str(value["value"]).lower() in NUMBERS)
+
+
+def _number(value: object) -> object:
+    """A typed number as Python reads it (float('nan')); other values as they are."""
+    if isinstance(value, dict):
+        return float(str(value["value"]).lower().replace("infinity", "inf"))
+    return value
+
+
+def acceptable(model: Model, attr: str, value: object) -> bool:
+    """Whether Bokeh's property ``model.attr`` takes ``value`` (a button group's
+    ``active`` also only an index of its buttons, not -1 for the last)."""
+    value = _number(value)
+    if isinstance(model, RadioButtonGroup) and attr == "active":
+        return (isinstance(value, int) and not isinstance(value, bool)
+                and 0 <= value < len(model.labels))
+    try:
+        return bool(model.lookup(attr).property.is_valid(value))
+    except (AttributeError, OverflowError, TypeError, ValueError):
+        return False
+
+
+@dataclass
+class Patch:
+    """The events of a PATCH-DOC a page may send, the values to refuse, what was dropped."""
+
+    events: list[dict[str, Any]] = field(default_factory=list)
+    refused: list[tuple[Model, str, object]] = field(default_factory=list)
+    dropped: list[str] = field(default_factory=list)
+
+    def merge(self, later: Patch) -> Patch:
+        """This patch followed by ``later``, collapsed."""
+        return Patch(collapse([*self.events, *later.events]), [*self.refused, *later.refused],
+                     [*self.dropped, *later.dropped])
+
+
+def _key(event: dict[str, Any]) -> tuple[str, ...]:
+    if event["kind"] == "ModelChanged":
+        return ("change", event["model"]["id"], event["attr"])
+    return ("event", event["msg_data"]["name"])
+
+
+def collapse(events: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Only the last of several changes of one property, the last of several clicks (of
+    any button: a later preset replaces an earlier one), each where it came last."""
+    last = {_key(event): i for i, event in enumerate(events)}
+    return [event for i, event in enumerate(events) if last[_key(event)] == i]
+
+
+def _event_model(event: dict[str, Any]) -> str | None:
+    entries = event.get("values", {}).get("entries", [])
+    for entry in entries if isinstance(entries, list) else ():
+        if (isinstance(entry, list) and len(entry) == 2 and entry[0] == "model"
+                and isinstance(entry[1], dict) and set(entry[1]) == {"id"}):
+            return entry[1]["id"]
+    return None
+
+
+def _read_event(event: object, doc: Document, patch: Patch) -> None:
+    if not isinstance(event, dict):
+        patch.dropped.append(f"not an event: {short(event, 60)}")
+        return
+    kind = event.get("kind")
+    if kind == "ModelChanged":
+        ref, attr, new = event.get("model"), event.get("attr"), event.get("new")
+        model_id = ref.get("id") if isinstance(ref, dict) and set(ref) == {"id"} else None
+        model = doc.get_model_by_id(model_id) if isinstance(model_id, str) else None
+        if model is None or not isinstance(attr, str) or attr not in ATTRS \
+                or not ATTRS[attr](model):
+            patch.dropped.append(f"{attr!r} of model {short(model_id, 40)}")
+        elif not plain(new, long=isinstance(model, FileInput) and attr == "value"):
+            patch.dropped.append(f"a typed or long value for {attr!r}")
+        elif acceptable(model, attr, new):
+            patch.events.append({"kind": kind, "model": {"id": model_id}, "attr": attr,
+                                 "new": new})
+        else:
+            patch.refused.append((model, attr, _number(new)))
+        return
+    if kind == "MessageSent" and event.get("msg_type") == "bokeh_event":
+        data = event.get("msg_data")
+        name = data.get("name") if isinstance(data, dict) else None
+        if isinstance(data, dict) and data.get("type") == "event" and name in EVENTS:
+            model_id = _event_model(data)
+            clicked = model_id is not None and doc.get_model_by_id(model_id) is not None
+            if name == "document_ready" or clicked:
+                values: dict[str, Any] = {"type": "map"}
+                if model_id is not None:
+                    values["entries"] = [["model", {"id": model_id}]]
+                patch.events.append({"kind": kind, "msg_type": "bokeh_event", "msg_data": {
+                    "type": "event", "name": name, "values": values}})
+                return
+    patch.dropped.append(f"a {short(kind, 40)} event")
+
+
+def read_patch(content: object, doc: Document) -> Patch:
+    """The part of a PATCH-DOC's content a page may send to ``doc``, collapsed."""
+    events = content.get("events") if isinstance(content, dict) else None
+    if not isinstance(events, list) or set(content) - {"events"}:
+        raise Refused("a patch without a list of events")
+    if len(events) > MAX_EVENTS:
+        raise Refused(f"{len(events):,} events in one message")
+    patch = Patch()
+    for event in events:
+        _read_event(event, doc, patch)
+    patch.events = collapse(patch.events)
+    return patch
+
+
+def read_header(text: str | bytes) -> dict[str, Any]:
+    """A message's header, refused unless it is a page's: a known type, no buffers."""
+    header = _json(text, "header")
+    if header.get("msgtype") not in MSGTYPES:
+        raise Refused(f"a message of type {short(header.get('msgtype'), 40)}")
+    if header.get("num_buffers", 0) != 0:
+        raise Refused("a message with binary buffers")
+    if not isinstance(header.get("msgid"), str) or len(header["msgid"]) > 64:
+        raise Refused("a message without a short id")
+    return header
+
+
+def _json(text: str | bytes, part: str) -> dict[str, Any]:
+    if not isinstance(text, str):
+        raise Refused(f"a binary {part}")
+    if len(text) > MAX_MESSAGE_BYTES:
+        raise Refused(f"a {part} of {len(text):,} characters")
+    try:
+        value = json.loads(text)
+    except ValueError as exc:  # also an integer past Python's 4300 digits
+        raise Refused(f"a {part} that is not JSON ({short(exc, 60)})") from None
+    if not isinstance(value, dict):
+        raise Refused(f"a {part} that is not a JSON object")
+    return value
+
+
+def read_content(text: str | bytes) -> dict[str, Any]:
+    return _json(text, "content")
+
+
+# -- one patch of a session at a time ---------------------------------------------------------
+
+#: s between two patches of one session let through, at least.
+MIN_GAP = 0.05
+#: A session waits this many times its last redraw before its next patch goes through, so
+#: that a session redrawing as fast as it can takes at most 1 / (1 + GAP_FACTOR) of the
+#: event loop and leaves the rest to the room.
+GAP_FACTOR = 2.0
+
+
+class Gate:
+    """Lets a session's patches through one at a time, at most one per gap, merging the
+    ones that arrive meanwhile into one (the last value of each property, the last
+    click).
+
+    ``send`` hands a patch on to Bokeh; ``later(delay, callback)`` runs a callback on the
+    event loop; ``cost()`` is the session's last redraw in seconds.
+    """
+
+    def __init__(self, send: Callable[[Patch], Any],
+                 later: Callable[[float, Callable[[], None]], Any],
+                 cost: Callable[[], float] = lambda: 0.0,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self._send, self._later, self._cost, self._clock = send, later, cost, clock
+        self._pending: Patch | None = None
+        self._last_sent = -float("inf")
+        self._scheduled = False
+        #: Patches handed on, and patches merged into a later one.
+        self.sent = self.merged = 0
+
+    def wait(self) -> float:
+        """Seconds until the next patch may go through: the last redraw's cost (read now,
+        once it has run) sets the gap."""
+        gap = max(MIN_GAP, GAP_FACTOR * self._cost())
+        return self._last_sent + gap - self._clock()
+
+    def offer(self, patch: Patch) -> None:
+        """Hand ``patch`` on now if the gate is open, else merge it into the waiting one."""
+        if self._pending is not None:
+            self._pending = self._pending.merge(patch)
+            self.merged += 1
+        else:
+            self._pending = patch
+        if self._scheduled:
+            return
+        wait = self.wait()
+        if wait <= 0:
+            self._flush()
+        else:
+            self._scheduled = True
+            self._later(wait, self._on_time)
+
+    def _on_time(self) -> None:
+        self._scheduled = False
+        wait = self.wait()  # the redraw may have been slower than when it was scheduled
+        if wait > 0:
+            self._scheduled = True
+            self._later(wait, self._on_time)
+        else:
+            self._flush()
+
+    def _flush(self) -> None:
+        patch, self._pending = self._pending, None
+        if patch is None:
+            return
+        self.sent += 1
+        self._last_sent = self._clock()
+        self._send(patch)  # the redraw runs now or a few ms later, on this loop
+
+
+# -- who may open a session ------------------------------------------------------------------
+
+#: Sessions one address may hold at once: a student's tab, a reload, a second tab to
+#: compare, one more; a closed tab's session is held until the unused-session lifetime
+#: passes (15 to 20 s in the room), so a reload briefly counts twice.
+MAX_PER_CLIENT = 4
+#: Sessions the server holds at once: a class of 30 with some second tabs, and no more
+#: than the laptop holds at the largest scenes (about 30 MB each, so 1.2 GB at most).
+MAX_SESSIONS = 40
+
+
+class RoomFull(Exception):
+    """A new session refused: ``status`` is the HTTP status to answer with."""
+
+    def __init__(self, status: int, reason: str) -> None:
+        super().__init__(reason)
+        self.status, self.reason = status, reason
+
+
+@dataclass
+class Doors:
+    """Counts sessions by the address that opened them and refuses those past a cap.
+
+    ``admit`` is asked before a session is made, ``opened`` told once it is (or
+    ``failed`` if it was not); sessions no longer in ``live`` no longer count.
+    """
+
+    per_client: int = MAX_PER_CLIENT
+    total: int = MAX_SESSIONS
+    owners: dict[str, str] = field(default_factory=dict)  # session id -> address
+    pending: dict[str, int] = field(default_factory=dict)  # address -> being made
+
+    def count(self, live: set[str]) -> dict[str, int]:
+        for session_id in [s for s in self.owners if s not in live]:
+            del self.owners[session_id]
+        counts = dict(self.pending)
+        for address in self.owners.values():
+            counts[address] = counts.get(address, 0) + 1
+        return counts
+
+    def admit(self, address: str, live: set[str]) -> None:
+        """Reserve a place for a session of ``address``, or raise :class:`RoomFull`."""
+        counts = self.count(live)
+        if sum(counts.values()) >= self.total:
+            raise RoomFull(503, f"the room is full: the server holds {self.total} sessions, "
+                                "its most; try again when a tab has closed")
+        if counts.get(address, 0) >= self.per_client:
+            raise RoomFull(429, f"this computer has {self.per_client} explorers open, the "
+                                "most one may; close one, then reload in 20 s")
+        self.pending[address] = self.pending.get(address, 0) + 1
+
+    def _unreserve(self, address: str) -> None:
+        left = self.pending.get(address, 0) - 1
+        if left > 0:
+            self.pending[address] = left
+        else:
+            self.pending.pop(address, None)
+
+    def opened(self, address: str, session_id: str) -> None:
+        self._unreserve(address)
+        self.owners[session_id] = address
+
+    def failed(self, address: str) -> None:
+        self._unreserve(address)
+
+
+def new_id() -> str:
+    """A message id for a patch the gate hands on (merged from several)."""
+    return uuid.uuid4().hex

@@ -1,0 +1,81 @@
+"""Serve the explorer to a room from one laptop: ``python -m app.room --address 192.168.1.20``.
+
+One command, one process: it makes a secret for this run (so session ids are signed
+and cannot be chosen by a client), sets the caps on sessions, and runs ``panel serve
+app`` with the room's options -- listening on that address only, websockets and pages
+only for that address and port, a closed tab's session freed 15 to 20 s later, a
+websocket frame at most :data:`guards.MAX_MESSAGE_BYTES`. ``panel serve app`` for one
+person on localhost keeps working without any of this.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import secrets
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+# Nothing of Bokeh is imported before the secret is in the environment: Bokeh reads and
+# caches it on first use.
+APP = Path(__file__).resolve().parent
+#: ms: how long a closed tab's session is kept, and how often the server looks.
+LIFETIME_MS, CHECK_MS = 15_000, 5_000
+
+
+def panel_arguments(args: argparse.Namespace) -> list[str]:
+    """The ``panel serve`` command line of the room."""
+    from . import guards
+
+    where = f"{args.address}:{args.port}"
+    return ["panel", "serve", str(APP), "--address", args.address, "--port", str(args.port),
+            "--allow-websocket-origin", where,
+            "--unused-session-lifetime", str(args.unused_session_lifetime),
+            "--check-unused-sessions", str(args.check_unused_sessions),
+            "--websocket-max-message-size", str(guards.MAX_MESSAGE_BYTES)]
+
+
+def secret_environment() -> dict[str, str]:
+    """Signed sessions with a secret made for this run only."""
+    return {"BOKEH_SECRET_KEY": secrets.token_urlsafe(32), "BOKEH_SIGN_SESSIONS": "true"}
+
+
+def caps_environment(args: argparse.Namespace) -> dict[str, str]:
+    from .serving import MAX_PER_CLIENT_ENV, MAX_SESSIONS_ENV
+
+    return {MAX_SESSIONS_ENV: str(args.max_sessions),
+            MAX_PER_CLIENT_ENV: str(args.max_per_client)}
+
+
+def parse(argv: Sequence[str] | None = None) -> argparse.Namespace:
+    from . import guards
+
+    parser = argparse.ArgumentParser(prog="python -m app.room",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--address", required=True,
+                        help="the laptop's address on the room's network (hostname -I)")
+    parser.add_argument("--port", type=int, default=5006)
+    parser.add_argument("--max-sessions", type=int, default=guards.MAX_SESSIONS,
+                        help="sessions the server holds at once")
+    parser.add_argument("--max-per-client", type=int, default=guards.MAX_PER_CLIENT,
+                        help="sessions one address holds at once")
+    parser.add_argument("--unused-session-lifetime", type=int, default=LIFETIME_MS,
+                        help="ms a closed tab's session is kept")
+    parser.add_argument("--check-unused-sessions", type=int, default=CHECK_MS,
+                        help="ms between two looks for closed tabs' sessions")
+    return parser.parse_args(argv)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    os.environ.update(secret_environment())
+    args = parse(argv)
+    os.environ.update(caps_environment(args))
+    from panel.command import main as panel_main
+
+    sys.argv = panel_arguments(args)
+    panel_main()
+
+
+if __name__ == "__main__":
+    main()
