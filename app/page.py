@@ -277,8 +277,10 @@ def _fit_controls(explorer: Explorer) -> list[pn.viewable.Viewable]:
         with pn.io.hold():
             explorer.fit_dem()
 
-    def fit_file(event: param.parameterized.Event) -> None:
-        data = event.new
+    def fit_file(*events: param.parameterized.Event) -> None:
+        # The browser sends a file's name after its contents, in a message of its own:
+        # the contents are fitted at once, and again under the name once it arrives.
+        data = upload.value
         if not data:
             return
         text = data.decode("utf-8", "replace") if isinstance(data, bytes) else str(data)
@@ -290,7 +292,7 @@ def _fit_controls(explorer: Explorer) -> list[pn.viewable.Viewable]:
             explorer.clear_fit()
 
     to_dem.on_click(fit_dem)
-    upload.param.watch(fit_file, "value")
+    upload.param.watch(fit_file, ["value", "filename"])
     clear.on_click(clear_fit)
     label = pn.pane.HTML("<b>Fit to a curve file</b> (CSV: fill_layers or depth_m, and "
                          "base_load_N or pressure_Pa)", styles={"font-size": "15px"},

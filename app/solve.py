@@ -425,7 +425,10 @@ def fit_curve(values: Mapping[str, Any], fills: np.ndarray, base_load: np.ndarra
     text = (f"Fitted to {source}: {', '.join(parts)} (the scene's {names['phi']} = "
             f"{values['phi']:g}°, {names['eps']} = {values['eps']:g}°), rms "
             f"{fit.rms / area:,.0f} Pa.")
-    if not fit.determined:
+    if fit.at_bound:
+        text += (f" {', '.join(names[n] for n in fit.at_bound)} ended on the edge of the "
+                 f"search, next to a limit of the model: the points lie past its reach.")
+    elif not fit.determined:
         text += " The data fix only a combination of the angles, not each one."
     return FitCurve(source=source, layers=np.asarray(fit.x, dtype=float),
                     data=np.asarray(fit.data) / area,
