@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import asyncio
 import gc
+import json
 import logging
+import sys
 import weakref
 from concurrent.futures import ThreadPoolExecutor
 
@@ -124,6 +126,14 @@ def _patch(model_id: str, value: object) -> patch_doc:
     return patch_doc({"msgid": "1", "msgtype": "PATCH-DOC"}, {}, content)
 
 
+class Answers:
+    """A connection as the patch guard answers through it."""
+
+    def error(self, message: object, text: str) -> tuple[str, str]:
+        assert sys.exc_info()[0] is None  # made outside the except block: no traceback
+        return ("ERROR", text)
+
+
 def test_bokeh_raises_a_value_of_the_wrong_type_in_a_patch_and_the_guard_tells(monkeypatch):
     """``ServerSession._handle_patch``: the refusal raises there, and only there."""
     pw.install_patch_guard()
@@ -146,8 +156,12 @@ def test_bokeh_raises_a_value_of_the_wrong_type_in_a_patch_and_the_guard_tells(m
         async def apply() -> None:
             session = ServerSession("s", doc)
             try:
-                with pytest.raises(ValueError):
-                    await handler(session, _patch(slider.id, "abc"), None)
+                if handler is original:
+                    with pytest.raises(ValueError):
+                        await handler(session, _patch(slider.id, "abc"), None)
+                else:  # answered with a short error, no traceback
+                    reply = await handler(session, _patch(slider.id, "abc"), Answers())
+                    assert reply == ("ERROR", "refused")
                 for callback in later:  # on the document's thread
                     callback()
             finally:
@@ -163,3 +177,124 @@ def test_bokeh_raises_a_value_of_the_wrong_type_in_a_patch_and_the_guard_tells(m
     assert later == told == []  # Bokeh itself tells nobody
     later, told, slider = refuse(guarded)
     assert len(later) == 1 and told == [(slider, "value", "abc")]
+
+
+# -- the room's guards: each Bokeh/Panel behaviour they stand in front of ------------------
+
+def test_bokeh_deserialises_a_typed_array_of_a_patch_and_the_guard_drops_it():
+    """``WSHandler.on_message``: Bokeh's receiver decodes a message's content whole, typed
+    arrays included, before anything of the app sees it; the guard reads it first."""
+    from bokeh.models import ColumnDataSource
+    from bokeh.protocol import Protocol
+    from bokeh.protocol.receiver import Receiver
+
+    from app import guards
+
+    doc = Document()
+    source = ColumnDataSource(data={"x": [1]})
+    doc.add_root(source)
+    event = {"kind": "ModelChanged", "model": {"id": source.id}, "attr": "made_up", "new": {
+        "type": "ndarray", "shape": [2], "dtype": "<U5", "order": "little",
+        "array": {"type": "bytes", "data": "AAAA"}}}
+    content = json.dumps({"events": [event]})
+
+    async def assemble():
+        receiver = Receiver(Protocol())
+        for frame in (json.dumps({"msgid": "1", "msgtype": "PATCH-DOC"}), "{}", content):
+            message = await receiver.consume(frame)
+        return message
+
+    message = asyncio.run(assemble())  # Bokeh assembles it, whatever it holds
+    assert message.content["events"][0]["new"]["type"] == "ndarray"
+    patch = guards.read_patch(json.loads(content), doc)
+    assert patch.events == [] and patch.dropped
+
+
+def test_the_message_guard_wraps_bokehs_own_on_message_once():
+    from bokeh.server.views.ws import WSHandler
+
+    pw.install_message_guard()
+    guarded = WSHandler.on_message
+    assert guarded.granpack_guard
+    pw.install_message_guard()
+    assert WSHandler.on_message is guarded
+    # The receiver the guard stands in front of is still made where Bokeh makes it.
+    import inspect
+    assert "Receiver(protocol)" in inspect.getsource(WSHandler._async_open.__wrapped__
+                                                     if hasattr(WSHandler._async_open,
+                                                                "__wrapped__")
+                                                     else WSHandler._async_open)
+
+
+def test_bokeh_makes_a_session_in_session_handler_get_session_for_both_page_handlers():
+    """``SessionHandler.get_session``: Panel's page and Bokeh's autoload.js both make
+    their session there, so one wrapper guards both."""
+    from bokeh.server.views.autoload_js_handler import AutoloadJsHandler
+    from bokeh.server.views.session_handler import SessionHandler
+    from panel.io.server import DocHandler
+
+    pw.install_session_doors()
+    guarded = SessionHandler.get_session
+    assert guarded.granpack_guard
+    assert AutoloadJsHandler.get_session is guarded  # not overridden
+    assert issubclass(DocHandler, SessionHandler)
+    import inspect
+    assert "super().get_session()" in inspect.getsource(DocHandler.get_session)
+
+
+def test_panel_imports_the_module_a_components_url_names_and_the_guard_does_not():
+    """``ComponentResourceHandler.parse_url_path``: Panel imports ``<module>`` first."""
+    import inspect
+
+    from panel.io.server import ComponentResourceHandler
+    from tornado.web import HTTPError
+
+    original = ComponentResourceHandler.parse_url_path
+    original = getattr(original, "__wrapped__", original)
+    assert "importlib.import_module(mod)" in inspect.getsource(original)
+    pw.install_component_guard()
+    handler = object.__new__(ComponentResourceHandler)
+    with pytest.raises(HTTPError) as refused:
+        ComponentResourceHandler.parse_url_path(handler, "not_a_loaded_module_x/C/__css__/a")
+    assert refused.value.status_code == 404
+    assert "not_a_loaded_module_x" not in sys.modules
+
+
+def test_panel_keeps_onload_callbacks_of_a_page_never_drawn_and_forget_onload_drops_them():
+    """``state._onload``: weakly keyed by a document its own callbacks hold."""
+    doc = Document()
+    slider = Slider(start=0, end=10, value=1)
+    doc.add_root(slider)
+    pn.state._onload[doc] = [(lambda model=slider: model.value, False)]  # as onload keeps it
+    held = weakref.ref(doc)
+    del doc, slider
+    gc.collect()
+    assert held() is not None  # the weak key is held by its own value
+    pw.forget_onload(held())
+    gc.collect()
+    assert held() is None
+
+
+def test_panel_logs_a_refused_value_with_its_traceback_and_a_live_widget_does_not(caplog):
+    """``panel.reactive``: Panel logs ``Callback failed`` with the exception first."""
+    caplog.set_level(logging.INFO)
+    logging.getLogger("panel.reactive").addHandler(caplog.handler)  # Panel's own: no propagation
+    with pytest.raises(ValueError):
+        pn.widgets.IntInput(value=1)._process_events({"value": "abc"})
+    assert any(r.getMessage().startswith("Callback failed") and r.exc_info
+               for r in caplog.records)
+    caplog.clear()
+    live = pw.LiveIntInput(value=1)
+    live.on_refused = lambda widget, events: None
+    live._process_events({"value": "abc"})
+    assert not any(r.exc_info for r in caplog.records)
+    logging.getLogger("panel.reactive").removeHandler(caplog.handler)
+
+
+def test_a_live_widget_hands_on_an_overflowing_value():
+    """int(inf) raises OverflowError, not ValueError, inside Panel."""
+    got = []
+    live = pw.LiveIntInput(value=1)
+    live.on_refused = lambda widget, events: got.append(events)
+    live._process_events({"value": float("inf")})
+    assert got == [{"value": float("inf")}] and live.value == 1

@@ -198,7 +198,10 @@ def test_a_made_up_session_id_is_refused(server):
         # server's secret.
         forged = generate_jwt_token("chosen-by-the-client", signed=False)
         socket = await websocket_connect(ws, subprotocols=["bokeh", forged])
-        assert await asyncio.wait_for(socket.read_message(), 30) is None  # closed
+        try:
+            assert await asyncio.wait_for(socket.read_message(), 30) is None  # closed
+        finally:
+            socket.close()
 
     server.wait_until_idle()
     run(attempt())

@@ -1,0 +1,25 @@
+"""When the server is gone, the page says so and how to get back."""
+
+from __future__ import annotations
+
+import pytest
+from served import WAIT_MS, open_explorer, start_server, stop_server
+
+from app.page import DISCONNECTED
+
+
+@pytest.mark.browser
+def test_a_killed_server_leaves_a_notice_on_the_page(browser, tmp_path):
+    server = start_server(tmp_path / "server.log")
+    try:
+        context, page = open_explorer(browser, server)
+        try:
+            assert page.get_by_text(DISCONNECTED).count() == 0
+            server.process.kill()  # as a crash or a closed laptop lid would
+            server.process.wait(timeout=30)
+            page.get_by_text(DISCONNECTED).wait_for(timeout=WAIT_MS)
+            assert "Reload the page" in DISCONNECTED
+        finally:
+            context.close()
+    finally:
+        stop_server(server)

@@ -1,0 +1,147 @@
+"""What the room's server lets through from a websocket, without a server (``app/guards.py``)."""
+
+from __future__ import annotations
+
+import pytest
+from bokeh.document import Document
+from bokeh.models import ColumnDataSource, RadioButtonGroup, Slider
+
+from app import guards
+from app.scene import MAX_LINK_CHARS, link_text
+
+
+def changed(model: str, attr: str, new: object) -> dict:
+    return {"kind": "ModelChanged", "model": {"id": model}, "attr": attr, "new": new}
+
+
+def click(model: str) -> dict:
+    return {"kind": "MessageSent", "msg_type": "bokeh_event", "msg_data": {
+        "type": "event", "name": "button_click",
+        "values": {"type": "map", "entries": [["model", {"id": model}]]}}}
+
+
+@pytest.fixture
+def page() -> tuple[Document, Slider, RadioButtonGroup, ColumnDataSource]:
+    doc = Document()
+    slider = Slider(start=0, end=10, value=1)
+    buttons = RadioButtonGroup(labels=["none", "uniform", "point"], active=0)
+    source = ColumnDataSource(data={"x": [1.0]})
+    for model in (slider, buttons, source):
+        doc.add_root(model)
+    return doc, slider, buttons, source
+
+
+def test_only_a_controls_value_gets_through_and_a_burst_collapses(page):
+    doc, slider, buttons, source = page
+    patch = guards.read_patch({"events": [
+        changed(slider.id, "value", 2), changed(slider.id, "value", 3),
+        changed(buttons.id, "active", 1), click(slider.id), click(buttons.id),
+        changed(source.id, "data", {"type": "map"}), changed(slider.id, "title", "x"),
+        changed("elsewhere", "value", 1), {"kind": "RootAdded", "model": {}}, 7,
+    ]}, doc)
+    assert patch.events == [changed(slider.id, "value", 3), changed(buttons.id, "active", 1),
+                            click(buttons.id)]
+    assert len(patch.dropped) == 5 and patch.refused == []
+
+
+@pytest.mark.parametrize("new", [
+    {"type": "ndarray", "shape": [2], "dtype": "<U50000000"},
+    {"type": "bytes", "data": "AAAA"}, [1, 2], "x" * (guards.MAX_TEXT + 1),
+])
+def test_a_typed_or_long_value_is_dropped_before_bokeh_reads_it(page, new):
+    doc, slider, *_ = page
+    patch = guards.read_patch({"events": [changed(slider.id, "value", new)]}, doc)
+    assert patch.events == [] and patch.dropped
+
+
+@pytest.mark.parametrize(("attr", "new"), [
+    ("value", "abc"), ("active", "uniform"), ("active", -1), ("active", 3), ("active", True),
+])
+def test_a_value_bokeh_would_refuse_goes_to_the_refusal_handler(page, attr, new):
+    doc, slider, buttons, _ = page
+    model = slider if attr == "value" else buttons
+    patch = guards.read_patch({"events": [changed(model.id, attr, new)]}, doc)
+    assert patch.events == [] and patch.refused == [(model, attr, new)]
+
+
+def test_nan_and_infinity_are_values_a_slider_sends(page):
+    doc, slider, *_ = page
+    patch = guards.read_patch({"events": [
+        changed(slider.id, "value", {"type": "number", "value": "nan"})]}, doc)
+    assert len(patch.events) == 1
+
+
+@pytest.mark.parametrize("header", [
+    '{"msgid": "1", "msgtype": "PATCH-DOC", "num_buffers": 1}',
+    '{"msgid": "1", "msgtype": "EVENT"}', '[1]', 'not json', b"{}",
+    '{"msgid": "' + "1" * 100 + '", "msgtype": "PATCH-DOC"}',
+])
+def test_a_header_no_page_sends_is_refused(header):
+    with pytest.raises(guards.Refused):
+        guards.read_header(header)
+
+
+def test_too_many_events_are_refused(page):
+    doc, slider, *_ = page
+    with pytest.raises(guards.Refused):
+        guards.read_patch({"events": [changed(slider.id, "value", 1)] * 101}, doc)
+
+
+class Clock:
+    def __init__(self) -> None:
+        self.now = 0.0
+        self.timers: list[tuple[float, object]] = []
+
+    def later(self, delay: float, callback) -> None:
+        self.timers.append((self.now + delay, callback))
+
+    def run(self) -> None:
+        while self.timers:
+            self.timers.sort(key=lambda t: t[0])
+            when, callback = self.timers.pop(0)
+            self.now = max(self.now, when)
+            callback()
+
+
+def test_the_gate_lets_one_patch_through_per_gap_and_merges_the_rest(page):
+    doc, slider, *_ = page
+    clock, sent = Clock(), []
+    gate = guards.Gate(sent.append, clock.later, cost=lambda: 0.2, clock=lambda: clock.now)
+    for value in range(10):
+        gate.offer(guards.read_patch({"events": [changed(slider.id, "value", value)]}, doc))
+    assert [p.events for p in sent] == [[changed(slider.id, "value", 0)]]
+    clock.run()
+    # The nine that came during the first redraw's gap went through as one: the last.
+    assert [p.events for p in sent] == [[changed(slider.id, "value", 0)],
+                                        [changed(slider.id, "value", 9)]]
+    assert gate.merged == 8
+    assert clock.now == pytest.approx(guards.GAP_FACTOR * 0.2)
+
+
+def test_the_doors_count_sessions_by_address_and_in_all():
+    doors = guards.Doors(per_client=2, total=3)
+    for i, address in enumerate(["a", "a", "b"]):
+        doors.admit(address, set(doors.owners))
+        doors.opened(address, f"s{i}")
+    live = set(doors.owners)
+    with pytest.raises(guards.RoomFull) as full:
+        doors.admit("c", live)
+    assert full.value.status == 503
+    live.discard("s2")
+    with pytest.raises(guards.RoomFull) as full:
+        doors.admit("a", live)
+    assert full.value.status == 429
+    doors.admit("b", live)  # a closed session no longer counts
+    doors.failed("b")
+    assert doors.pending == {}
+
+
+def test_a_links_text_loses_control_and_bidi_characters_and_a_long_one_is_refused():
+    assert link_text("1\u202e2\x003") == "123"
+    with pytest.raises(ValueError):
+        link_text("9" * (MAX_LINK_CHARS + 1))
+
+
+def test_a_log_line_is_short_and_one_line():
+    line = guards.short("a\nb" + "x" * 1000)
+    assert "\n" not in line and len(line) < guards.LOG_CHARS + 30
