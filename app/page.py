@@ -400,9 +400,10 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
         pn.state.onload(shown.status.send_address)
 
     tabs = [
-        ("Base pressure", pn.Column(shown.basecurve, shown.fit,
-                                    sizing_mode="stretch_both")),
-        (FIG7_TAB, shown.saturation),
+        ("Base pressure", pn.Column(shown.basecurve, *filter(None, [shown.overlay]),
+                                    shown.fit, sizing_mode="stretch_both")),
+        (FIG7_TAB, pn.Column(shown.saturation, *filter(None, [shown.fig7fit]),
+                             sizing_mode="stretch_both")),
         ("Real grains (DEM)", shown.dem),
         ("Force distribution P(f)", shown.distribution),
     ]

@@ -209,6 +209,15 @@ class SiloCurves:
 
 
 @dataclass(frozen=True)
+class Fig7Fits:
+    """Eq. (19) with friction fitted to the measured saturation pressures, and how far
+    the model lies from the points with the paper's friction and fitted."""
+
+    lines: tuple[tuple[str, np.ndarray, np.ndarray], ...]  # label, D (m), Pa
+    text: str
+
+
+@dataclass(frozen=True)
 class Solution:
     """Everything the views show for one scene."""
 
@@ -230,6 +239,8 @@ class Solution:
     distribution: Distribution | None = None
     #: The network fitted to the DEM or to an uploaded curve, else None.
     fit: FitCurve | None = None
+    #: Fig. 7's model with friction fitted to the experiments, else None.
+    fig7_fits: Fig7Fits | None = None
     #: The model's limits for the packing on screen, degrees: theta_min, theta_max
     #: (its stacking angles), eps_max (theta + eps < 90), phi_max (phi < theta + eps).
     limits: Mapping[str, float] = field(default_factory=dict)

@@ -30,7 +30,7 @@ from granpack.distribution import exponential_tail, q_model
 from granpack.ensemble import merge
 from granpack.loads import top_distribution, top_load
 from granpack.meanfield2d import meanfield_curve, meanfield_saturation
-from granpack.saturation import GRAIN_RADII, saturation_lines
+from granpack.saturation import GRAIN_RADII, model_over_points, saturation_lines
 
 from .scene import Scene, check_drawable
 from .solution import (
@@ -41,6 +41,7 @@ from .solution import (
     Distribution,
     EnsembleCurve,
     Experiment,
+    Fig7Fits,
     FitCurve,
     Packing,
     Solution,
@@ -169,6 +170,7 @@ class Solver:
             curves=curves, saturation=fig7, experiments=experiments(), timings=timings,
             seconds=time.perf_counter() - start,
             distribution=distribution_of(network.forces, None),
+            fig7_fits=fig7_fits(),
             limits=limits_of(column),
         )
 
@@ -435,3 +437,37 @@ def fit_curve(values: Mapping[str, Any], fills: np.ndarray, base_load: np.ndarra
                     model_layers=np.arange(1, curve.size + 1), model=curve,
                     params=dict(fit.params), stderr=None if fit.stderr is None
                     else dict(fit.stderr), rms=fit.rms / area, text=text)
+
+
+#: The paper's example friction, degrees, with which it draws Fig. 7.
+PAPER_FRICTION = 15.0
+#: Liu 2009 gives no grain size: 1.5 mm grains, as granpack's own check takes.
+LIU_GRAIN_RADIUS = 0.75e-3
+
+
+@functools.cache
+def fig7_fits() -> Fig7Fits:
+    """Eq. (19) with phi fitted (eps at the paper's 15 degrees) to Li 2010's 3 mm points
+    and to Liu 2009's, and in words how far the model lies from the points."""
+    li, liu = data.li2010().select(3.0), data.liu2009()
+    rows, words = [], []
+    for label, points, r_a in (("Li 2010, 3 mm", li, 1.5e-3),
+                               ("Liu 2009", liu, LIU_GRAIN_RADIUS)):
+        over = model_over_points(points, PAPER_FRICTION, PAPER_FRICTION, r_a=r_a)
+        fit = granpack.fit_meanfield3d(points.diameter_m, points.pressure_pa, r_a=r_a,
+                                       vary="phi", phi=PAPER_FRICTION, eps=PAPER_FRICTION)
+        phi = fit.params["phi"]
+        d = np.linspace(points.diameter_m.min(), points.diameter_m.max(), 24)
+        p = np.array([MeanField3D(x / 2.0, r_a, phi, PAPER_FRICTION).saturation_pressure
+                      for x in d])
+        rows.append((f"{label}, fitted φ = {phi:.0f}°", d, p))
+        words.append((label, float(over.min()), float(over.max()), phi, fit.rms))
+    (a, a_lo, a_hi, a_phi, a_rms), (b, b_lo, b_hi, b_phi, b_rms) = words
+    ratio = data.validate_li2010().ratio_3mm
+    text = (f"With the paper's friction (φ = ε = {PAPER_FRICTION:g}°), eq. 19 lies "
+            f"{a_lo:.1f}-{a_hi:.1f} times above {a} and {b_lo:.1f}-{b_hi:.1f} times above "
+            f"{b} (1.5 mm grains). Fitted, it passes within {a_rms:.0f} Pa rms of {a} "
+            f"(φ = {a_phi:.0f}°) and {b_rms:.0f} Pa of {b} (φ = {b_phi:.0f}°). Li's "
+            f"negative intercepts (B/A about {ratio:.1f}) are out of the model's reach "
+            f"whatever the friction (B/A > −1).")
+    return Fig7Fits(lines=tuple(rows), text=text)

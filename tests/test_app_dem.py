@@ -166,7 +166,8 @@ def test_past_the_first_tensile_contact_the_curve_is_greyed_and_said():
     assert curves.valid_layers is not None and curves.valid_layers < 3000
     overlay = e.views.overlay
     assert overlay.lines.data["label"][0].startswith("force network past")
-    assert f"Below layer {curves.valid_layers} a contact would pull" in overlay.note.text
+    assert f"Below layer {curves.valid_layers} a contact would pull" in overlay.text
+    assert e.views.basecurve.y.range.end < 1e6  # the axis holds where the model holds
     assert stop_note(10, 10) == "" and stop_note(None, 10) == ""
 
 
@@ -182,3 +183,15 @@ def test_the_force_distribution_of_equal_discs_is_a_narrow_box():
     assert len(bars["left"]) > 0
     assert "no setting of the model gives the broad distribution" in \
         e.views.distribution.note.object
+
+
+def test_fig7_shows_the_model_fitted_to_the_experiments_and_says_how_far():
+    e = Explorer()
+    fits = e.solution.fig7_fits
+    assert fits is not None and len(fits.lines) == 2
+    assert "2.1-3.1 times above Li 2010, 3 mm" in fits.text
+    assert "(φ = 33°)" in fits.text and "B/A > −1" in fits.text
+    label, d, p = fits.lines[0]
+    assert label.startswith("Li 2010") and d.size == p.size and np.all(p > 0)
+    view = e.views.fig7fit
+    assert len(view.lines.data["xs"]) == 2 and "out of the model" in view.pane.object

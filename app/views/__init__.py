@@ -14,14 +14,15 @@ from .base import View
 from .basecurve import BaseCurvePlot
 from .dem import DemMap
 from .distribution import DistributionPlot
+from .fig7fit import Fig7Fit
 from .fit import FitText
 from .forcemap import ForceMap
 from .overlay import CurveOverlay
 from .saturation import SaturationPlot
 from .status import StatusBar
 
-__all__ = ["BaseCurvePlot", "CurveOverlay", "DemMap", "DistributionPlot", "FitText",
-           "ForceMap", "SaturationPlot", "StatusBar", "View", "Views"]
+__all__ = ["BaseCurvePlot", "CurveOverlay", "DemMap", "DistributionPlot", "Fig7Fit",
+           "FitText", "ForceMap", "SaturationPlot", "StatusBar", "View", "Views"]
 
 
 @dataclass
@@ -38,10 +39,14 @@ class Views:
     #: The model's limit, the DEM's points and a fit on the base-pressure plot; only on
     #: a plot with a figure of its own.
     overlay: View | None = None
+    #: Fig. 7's model with fitted friction, on the saturation plot's figure.
+    fig7fit: View | None = None
 
     def __post_init__(self) -> None:
         if self.overlay is None and isinstance(self.basecurve, BaseCurvePlot):
             self.overlay = CurveOverlay(self.basecurve)
+        if self.fig7fit is None and isinstance(self.saturation, SaturationPlot):
+            self.fig7fit = Fig7Fit(self.saturation)
 
     @property
     def pictures(self) -> tuple[View, ...]:
@@ -52,7 +57,7 @@ class Views:
     @property
     def extras(self) -> tuple[View, ...]:
         """What draws on another view's figure or as text, updated after the pictures."""
-        return (self.fit,) if self.overlay is None else (self.overlay, self.fit)
+        return tuple(v for v in (self.overlay, self.fig7fit, self.fit) if v is not None)
 
     def update(self, solution: Solution) -> None:
         """Update every picture (not the status line, which says how long they took)."""

@@ -7,11 +7,14 @@ renderers of its own, so that the plot's curves are not re-sent when only these 
 
 from __future__ import annotations
 
+import html
+
 import numpy as np
-from bokeh.models import ColumnDataSource, HoverTool, Label
+import panel as pn
+from bokeh.models import ColumnDataSource, HoverTool
 
 from ..solution import BaseCurves, DemCurve, EnsembleCurve, FitCurve, Solution
-from .base import f32, ints, legend_html, line_swatch, marker_swatch, update_source
+from .base import _nice_ceiling, f32, ints, legend_html, line_swatch, marker_swatch, update_source
 from .basecurve import BaseCurvePlot
 
 #: The network below its first tensile contact, where the model no longer holds.
@@ -53,12 +56,14 @@ class CurveOverlay:
                           line_color="line", fill_color="fill", line_width=2)
         fig.add_tools(HoverTool(renderers=[pts], tooltips=[
             ("", "@label"), ("layers", "@x{0}"), ("pressure", "@y{0,0} Pa")]))
-        self.note = Label(x=60, y=40, x_units="screen", y_units="screen", text="",
-                          text_font_size="14px", text_color="#333333",
-                          background_fill_color="white", background_fill_alpha=0.85,
-                          name="curve-note")
-        fig.add_layout(self.note)
+        # Under the plot: where the model stops, and what the ensemble's band holds.
+        self.note = pn.pane.HTML("", sizing_mode="stretch_width", margin=(0, 10),
+                                 css_classes=["curve-note"])
+        self.text = ""
         self._shown: tuple | None = None
+
+    def __panel__(self) -> pn.pane.HTML:
+        return self.note
 
     def update(self, solution: Solution) -> None:
         """Redraw what changed of the curves' limit, the DEM and the fit."""
@@ -68,8 +73,23 @@ class CurveOverlay:
             return
         self._shown = shown
         self._show_lines(solution.curves, solution.fit)
+        self._hold_axis(solution.curves)
         self._show_points(solution.dem, solution.fit)
         self._say(solution.curves, solution.ensemble)
+
+    def _hold_axis(self, curves: BaseCurves) -> None:
+        """Past the first tensile contact the forces can run away (to 1e13 Pa): the
+        pressure axis holds the part where the model holds, the grey runs off it."""
+        valid = curves.valid_layers
+        if valid is None or valid >= curves.layers.size:
+            return
+        held = [np.asarray(c[:max(valid, 1)], float)
+                for c in (curves.network, curves.meanfield, curves.janssen)]
+        top = max(float(np.max(c)) for c in held)
+        if curves.saturation is not None:
+            top = max(top, curves.saturation)
+        if top > 0.0:
+            self.plot.y.set(0.0, _nice_ceiling(top * self.plot.y.HEADROOM))
 
     def _show_lines(self, curves: BaseCurves, fit: FitCurve | None) -> None:
         rows: list[tuple[str, object, np.ndarray, str]] = []
@@ -109,6 +129,10 @@ class CurveOverlay:
                 and 0 < ensemble.done and ensemble.fewest_valid < ensemble.done:
             said.append(f"The band holds only the packings still valid: down to "
                         f"{ensemble.fewest_valid} of {ensemble.done}.")
-        text = "\n".join(s for s in said if s)
-        if self.note.text != text:
-            self.note.text = text
+        text = " ".join(s for s in said if s)
+        if self.text != text:
+            self.text = text
+            self.note.object = "" if not text else (
+                f'<div class="curve-note" style="font-size:15px;line-height:1.3;'
+                f'background:#f1f1f1;border-left:4px solid #b0b0b0;padding:2px 8px">'
+                f'{html.escape(text)}</div>')

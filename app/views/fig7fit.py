@@ -1,0 +1,53 @@
+"""Fig. 7 with fitted friction: eq. (19) through the points, and how far it lies from them.
+
+Drawn on the :class:`~app.views.saturation.SaturationPlot`'s own figure (dotted, in the
+colour of the points it was fitted to); the words go under the plot.
+"""
+
+from __future__ import annotations
+
+import html
+
+import panel as pn
+from bokeh.models import ColumnDataSource
+
+from ..solution import Fig7Fits, Solution
+from .base import MM, f32, line_swatch, update_source
+from .saturation import COLORS, SaturationPlot
+
+#: The fitted lines: Li 2010's 3 mm in its colour, Liu 2009's in its own.
+FIT_COLORS = (COLORS[0], COLORS[2])
+
+
+class Fig7Fit:
+    """Eq. (19) with phi fitted to Li 2010 (3 mm) and to Liu 2009, and the distance."""
+
+    def __init__(self, plot: SaturationPlot) -> None:
+        self.lines = ColumnDataSource(dict(xs=[], ys=[], color=[], label=[]),
+                                      name="fig7-fits")
+        plot.figure.multi_line("xs", "ys", source=self.lines, line_color="color",
+                               line_width=3, line_dash="dotted")
+        self.pane = pn.pane.HTML("", sizing_mode="stretch_width", margin=(0, 10),
+                                 css_classes=["fig7-fits"])
+        self._shown: Fig7Fits | None = None
+
+    def __panel__(self) -> pn.pane.HTML:
+        return self.pane
+
+    def update(self, solution: Solution) -> None:
+        fits = solution.fig7_fits
+        if fits is self._shown:
+            return
+        self._shown = fits
+        if fits is None:
+            update_source(self.lines, xs=[], ys=[], color=[], label=[])
+            self.pane.object = ""
+            return
+        colors = [FIT_COLORS[i % len(FIT_COLORS)] for i in range(len(fits.lines))]
+        update_source(self.lines, xs=[f32(d * MM) for _, d, _ in fits.lines],
+                      ys=[f32(p) for _, _, p in fits.lines], color=colors,
+                      label=[label for label, _, _ in fits.lines])
+        swatches = " · ".join(f"{line_swatch(c, 3, 'dotted')} {html.escape(label)}"
+                              for c, (label, _, _) in zip(colors, fits.lines, strict=True))
+        self.pane.object = (f'<div class="fig7-fits" style="font-size:15px;line-height:1.3">'
+                            f'<div>{swatches}</div><div>{html.escape(fits.text)}</div></div>')
