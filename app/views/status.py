@@ -71,7 +71,7 @@ class StatusText(JSComponent):
       line.className = "status-text";
       line.textContent = model.text;
       model.on("text", () => { line.textContent = model.text; });
-      el.append(line);
+      el.replaceChildren(line);  // a render again must not add a second line
     }
     """
     _stylesheets: ClassVar[list[str]] = [""":host { display: block; }

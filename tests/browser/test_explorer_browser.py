@@ -15,7 +15,7 @@ import pytest
 from playwright.sync_api import expect
 
 import granpack
-from app.scene import Scene
+from app.scene import EnsembleSettings, Scene
 
 # What the browser holds: the data behind the plots and the status bar's text.
 STATUS = "Bokeh.documents[0].get_model_by_name('status').data"
@@ -72,14 +72,19 @@ def test_the_page_draws_every_particle_and_contact(open_page):
     assert len(page.evaluate(DATA, "particles")["x"]) == particles
     assert len(page.evaluate(DATA, "contacts")["x0"]) == contacts
     assert page.evaluate(f"() => {STATUS}.text[0]").startswith("Computed in ")
+    viewport = page.viewport_size
     sizes = page.evaluate(FIGURES)
-    for name in ("force-map", "base-curve", "saturation-3d"):  # plots fill the page
+    for name in ("force-map", "base-curve"):  # plots fill the page
         width, height = sizes[name]
-        viewport = page.viewport_size
         assert width > viewport["width"] / 5 and height > viewport["height"] / 4, name
+    page.get_by_text("Fig. 7 (3-D)", exact=True).click()  # Fig. 7 has a tab of its own
+    page.wait_for_function(f"() => ({FIGURES})()['saturation-3d'][1] > "
+                           f"{viewport['height'] / 4}")
     # The address bar holds the scene on screen.
     page.wait_for_function("() => window.location.search.includes('phi=15')")
-    assert scene_in_address_bar(page) == Scene().to_query()
+    # The address bar holds the scene on screen, and every setting besides.
+    assert scene_in_address_bar(page) == {**Scene().to_query(),
+                                          **Scene.query_of(EnsembleSettings().values())}
 
 
 @pytest.mark.browser

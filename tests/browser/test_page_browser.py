@@ -1,0 +1,175 @@
+"""The page in a real Chromium at a laptop's and a phone's size: it fits, it explains,
+its links always open a picture, its numbers can be taken away."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+from urllib.parse import parse_qs, urlparse
+
+import numpy as np
+import pytest
+from playwright.sync_api import Browser, Page
+
+STATUS = "Bokeh.documents[0].get_model_by_name('status').data"
+DRAWN = f"() => window.Bokeh && Bokeh.documents.length > 0 && {STATUS}.redraw[0] > 0"
+WAIT_MS = 60_000  # the longest wait for the page to answer, on a busy 2-core machine
+LAPTOP = {"width": 1366, "height": 768}
+PHONE = {"width": 390, "height": 844}
+CURVES = """() => {
+  const d = Bokeh.documents[0].get_model_by_name('curves').data;
+  return Object.fromEntries(d.label.map((l, i) => [l, Array.from(d.ys[i])]));
+}"""
+#: Bounding boxes of the force map and of the sidebar, page coordinates.
+BOXES = """() => {
+  const find = (root, cls) => {
+    for (const el of root.querySelectorAll('*')) {
+      if (el.classList && el.classList.contains(cls)) return el;
+      if (el.shadowRoot) { const f = find(el.shadowRoot, cls); if (f) return f; }
+    }
+    return null;
+  };
+  const box = (cls) => { const b = find(document, cls).getBoundingClientRect();
+                         return [b.left, b.top + scrollY, b.width, b.height]; };
+  return {sidebar: box('sidebar'), tabs: box('picture-tabs')};
+}"""
+
+
+def opened(browser: Browser, server: str, viewport: dict[str, int], query: str = "",
+           **context: object) -> Page:
+    page = browser.new_context(viewport=viewport, **context).new_page()
+    page.set_default_timeout(WAIT_MS)
+    page.goto(server + query)
+    page.wait_for_function(DRAWN, timeout=WAIT_MS)
+    page.wait_for_timeout(300)  # the layout settles after the first paint
+    return page
+
+
+def no_sideways_scroll(page: Page) -> bool:
+    return page.evaluate("() => document.documentElement.scrollWidth <= innerWidth")
+
+
+@pytest.mark.browser
+def test_the_page_fits_a_laptop_without_scrolling_sideways(browser, server):
+    page = opened(browser, server, LAPTOP)
+    try:
+        assert no_sideways_scroll(page)
+        assert page.evaluate("() => !!document.querySelector('meta[name=viewport]')")
+        boxes = page.evaluate(BOXES)
+        assert boxes["tabs"][0] > boxes["sidebar"][0] + boxes["sidebar"][2] - 1  # beside
+    finally:
+        page.context.close()
+
+
+@pytest.mark.browser
+def test_on_a_phone_the_controls_and_plots_stack_into_one_column(browser, server):
+    page = opened(browser, server, PHONE, is_mobile=True, has_touch=True)
+    try:
+        assert no_sideways_scroll(page)
+        boxes = page.evaluate(BOXES)
+        sidebar, tabs = boxes["sidebar"], boxes["tabs"]
+        assert sidebar[2] > 0.9 * PHONE["width"] and tabs[2] > 0.9 * PHONE["width"]
+        assert tabs[1] >= sidebar[1] + sidebar[3] - 1  # under the controls
+        assert tabs[3] >= 200  # the plots keep a height of their own
+        # The controls still work there.
+        before = page.evaluate(f"() => {STATUS}.redraw[0]")
+        box = page.locator(".control-phi input")
+        box.fill("20")
+        box.press("Enter")
+        page.wait_for_function(f"(b) => {STATUS}.redraw[0] > b", arg=before)
+        page.wait_for_function("() => window.location.search.includes('phi=20')")
+    finally:
+        page.context.close()
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("query", ["?eps=30&layers=20000", "?eps=80&m=abc&layers=5000000"])
+def test_a_bad_link_opens_a_picture_and_a_note(browser, server, query):
+    page = opened(browser, server, LAPTOP, query)
+    try:
+        note = page.locator(".notice-refused").inner_text()
+        assert "link" in note
+        drawn = page.evaluate("""() => {
+            const get = (n) => Bokeh.documents[0].get_model_by_name(n).data;
+            return get('contacts').x0.length + get('force-image').image.length; }""")
+        assert drawn > 0  # segments, or the image of a large scene's forces
+        assert page.evaluate(f"() => {STATUS}.text[0]").startswith("Computed in ")
+    finally:
+        page.context.close()
+
+
+@pytest.mark.browser
+def test_the_status_line_is_text_that_can_be_selected(browser, server):
+    page = opened(browser, server, LAPTOP)
+    try:
+        text = page.evaluate(f"() => {STATUS}.text[0]")
+        line = page.locator(".status-text", has_text=text).first
+        assert line.inner_text() == text
+        assert line.evaluate("el => getComputedStyle(el).userSelect") != "none"
+        assert line.evaluate("el => el.scrollWidth <= el.clientWidth + 1")  # wraps, not cut
+    finally:
+        page.context.close()
+
+
+@pytest.mark.browser
+def test_the_csv_download_holds_the_curve_on_screen(browser, server):
+    page = opened(browser, server, LAPTOP, "?layers=80&phi=18")
+    try:
+        shown = page.evaluate(CURVES)["force network"]
+        with page.expect_download(timeout=WAIT_MS) as download:
+            page.locator(".csv-basecurve button").click()
+        text = Path(download.value.path()).read_text(encoding="utf-8")
+    finally:
+        page.context.close()
+    rows = [r for r in csv.reader(io.StringIO(text)) if r and not r[0].startswith("#")]
+    header = rows[0]
+    network = [float(r[header.index("network_Pa")]) for r in rows[1:]]
+    assert len(network) == 80
+    np.testing.assert_allclose(network, shown, rtol=1e-6)  # the browser holds float32
+
+
+@pytest.mark.browser
+def test_every_picture_has_its_about_text_and_fig7_its_tab(browser, server):
+    page = opened(browser, server, LAPTOP)
+    try:
+        for view in ("forcemap", "basecurve", "saturation"):
+            assert page.locator(f".about-{view} details").count() == 1, view
+        about = page.locator(".about-basecurve details")
+        about.locator("summary").click()
+        assert "walls carry" in about.inner_text()
+        # The formulas are typeset (MathJax draws them as SVG).
+        page.wait_for_function("""() => { const find = (root) => { for (const el of
+            root.querySelectorAll('*')) { if (el.tagName === 'MJX-CONTAINER') return true;
+            if (el.shadowRoot && find(el.shadowRoot)) return true; } return false; };
+            return find(document); }""")
+        before = page.evaluate(f"() => {STATUS}.redraw[0]")
+        page.locator(".preset-fig7 button").click()
+        page.wait_for_function(f"(b) => {STATUS}.redraw[0] > b", arg=before)
+        page.locator(".saturation-note").wait_for(state="visible")
+        page.locator(".about-saturation summary").click()
+        assert "line chart" in page.locator(".about-saturation details").inner_text()
+    finally:
+        page.context.close()
+
+
+@pytest.mark.browser
+def test_with_the_ensemble_on_every_typed_value_brings_its_band(browser, server):
+    page = opened(browser, server, LAPTOP, "?ensemble=true")
+    try:
+        page.wait_for_function(f"() => {STATUS}.text[0].includes('ensemble of 200 packings ')")
+        for value in ("16", "17.5", "19", "14"):
+            box = page.locator(".control-phi input")
+            box.fill(value)
+            box.press("Enter")
+            page.wait_for_function(
+                f"(v) => {STATUS}.query[0].includes('phi=' + v + '&') && "
+                f"{STATUS}.text[0].includes('ensemble of 200 packings ')", arg=value,
+                timeout=30_000)
+            band = page.evaluate("() => Bokeh.documents[0].get_model_by_name('ensemble')"
+                                 ".data.mean.length")
+            assert band == 60
+        query = {k: v[0] for k, v in parse_qs(urlparse(page.url).query).items()}
+        assert query.get("ensemble") == "True"
+    finally:
+        page.context.close()
