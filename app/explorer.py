@@ -62,9 +62,6 @@ class Explorer(param.Parameterized):
         #: Inline until the page moves it onto the room's DEM worker process.
         self.dem_runner = DemRunner()
         self._dem_run: DemRun | None = None
-        #: The last fitted points: (fills, base load N, source, loaded), refitted when
-        #: the scene's column changes.
-        self._fit_points: tuple | None = None
         self._preset: dict[str, Any] | None = None
         self._reverting = False
         self.good = self.scene.values()
@@ -287,6 +284,7 @@ class Explorer(param.Parameterized):
                              distribution=distribution))
 
     # -- effective parameters: the network fitted to the DEM or to a file ----------------
+    # A fit belongs to the scene it was made on: a new scene's solution comes without it.
 
     def fit_dem(self) -> bool:
         """Fit the network to the DEM on screen; False (with a message) if there is none."""
@@ -309,7 +307,6 @@ class Explorer(param.Parameterized):
         return self._fit(fills, load, name, loaded=True)
 
     def clear_fit(self) -> None:
-        self._fit_points = None
         if self.solution is not None and self.solution.fit is not None:
             self._redraw(replace(self.solution, fit=None))
 
@@ -321,7 +318,6 @@ class Explorer(param.Parameterized):
             self.message = f"Fit refused: {exc}. The picture is as it was."
             return False
         assert self.solution is not None
-        self._fit_points = (fills, load, source, loaded)
         self.message = ""
         self._redraw(replace(self.solution, fit=fit))
         return True

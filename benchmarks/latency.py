@@ -9,6 +9,11 @@ median and the 95th percentile per scene and page, and the speed-up of the explo
 over the plain way.
 
     python benchmarks/latency.py [--presses N] [--scenes default,20x200,50x1000]
+    python benchmarks/latency.py --dem [--presses N]
+
+``--dem`` times the default scene's explorer with no DEM running, then with one DEM
+running in another tab of the same server (a column of 1890 discs, not shipped, so the
+room's DEM worker process computes it), and prints both.
 
 A benchmark, not a test: it asserts nothing, it prints.
 """
@@ -124,6 +129,27 @@ def measure(page: Page, url: str, presses: int) -> list[float]:
     return out
 
 
+#: The other tab's DEM: 10 x 180 = 1890 discs, near the room's cap, so that it runs for
+#: the whole measurement; a seed of its own each time, so that no cache answers it.
+DEM_SCENE = "?m=10&layers=180&seed={seed}"
+
+
+def measure_with_dem(browser: object, port: int, presses: int) -> tuple[list[float], bool]:
+    """Latencies of the default scene while another tab runs a DEM; and whether the DEM
+    was still running at the end (else the figures mix in a quiet spell)."""
+    other = browser.new_page(viewport={"width": 1600, "height": 900})  # type: ignore[attr-defined]
+    other.goto(f"http://127.0.0.1:{port}/app" + DEM_SCENE.format(seed=int(time.time()) % 10**6))
+    other.wait_for_function(STATUS_SHOWN, timeout=120_000)
+    other.locator(".control-dem input").check()
+    other.locator("progress.dem-progress").wait_for(state="visible", timeout=60_000)
+    page = browser.new_page(viewport={"width": 1600, "height": 900})  # type: ignore[attr-defined]
+    lat = measure(page, f"http://127.0.0.1:{port}/app", presses)
+    running = other.locator("progress.dem-progress").is_visible()
+    page.close()
+    other.close()
+    return lat, running
+
+
 def p95(values: list[float]) -> float:
     return statistics.quantiles(values, n=20, method="inclusive")[-1]
 
@@ -132,12 +158,31 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--presses", type=int, default=20, help="timed presses per scene")
     parser.add_argument("--scenes", default=",".join(SCENES), help="comma-separated")
+    parser.add_argument("--dem", action="store_true",
+                        help="the default scene with no DEM running, then with one")
     args = parser.parse_args()
     chromium = shutil.which("chromium")
     if chromium is None:
         sys.exit("Debian's chromium is needed: apt-get install chromium")
     port = free_port()
     server = serve(port)
+    if args.dem:
+        try:
+            with sync_playwright() as pw:
+                browser = pw.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+                quiet = measure(browser.new_page(viewport={"width": 1600, "height": 900}),
+                                f"http://127.0.0.1:{port}/app", args.presses)
+                busy, running = measure_with_dem(browser, port, args.presses)
+                browser.close()
+        finally:
+            server.terminate()
+            server.wait(timeout=30)
+        print(f"\nslider-to-painted latency, default scene, {args.presses} presses each (ms)")
+        for label, lat in (("no DEM", quiet), ("one DEM running", busy)):
+            print(f"{label:>16} | median {statistics.median(lat):5.0f}   p95 {p95(lat):5.0f}")
+        if not running:
+            print("(the DEM finished before the last press: its figures include a quiet spell)")
+        return
     results: dict[tuple[str, str], list[float]] = {}
     try:
         with sync_playwright() as pw:
