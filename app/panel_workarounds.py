@@ -237,6 +237,7 @@ class _Reading:
         self.metadata: str | None = None
         self.size = 0  # characters of the message so far
         self.pulls = 0
+        self.first = True  # no message of this connection has been read yet
         self.closed = False
         self.lock = asyncio.Lock()
 
@@ -309,6 +310,10 @@ def install_message_guard(cost: Callable[[Document], float] = lambda doc: 0.0) -
             connection = self.connection
             if connection is None:
                 raise guards.Refused("a message before the session was open")
+            if reading.first and connection.session.connection_count > 1:
+                # A page holds one connection to its session; a second shares its scene.
+                raise guards.Refused("a second connection to one session")
+            reading.first = False
             if header["msgtype"] == "PULL-DOC-REQ":
                 reading.pulls += 1
                 if reading.pulls > MAX_PULLS:

@@ -71,16 +71,22 @@ def redraw_cost(doc: Document) -> float:
 
 def install_room_guards() -> None:
     """Everything a served room needs before its first page: what a websocket may send,
-    the caps on sessions (from the environment, else ``guards``' defaults), the Host
-    check, and the closed ``/components`` route."""
+    the caps on sessions, the Host check, and the closed ``/components`` route.
+
+    The caps come from the environment, which ``python -m app.room`` sets; ``panel serve
+    app`` alone (one person, who may reload many times within a session's lifetime)
+    has none.
+    """
     doors = panel_workarounds.doors
-    doors.total = int(os.environ.get(MAX_SESSIONS_ENV, doors.total))
-    doors.per_client = int(os.environ.get(MAX_PER_CLIENT_ENV, doors.per_client))
+    doors.total = int(os.environ.get(MAX_SESSIONS_ENV, sys.maxsize))
+    doors.per_client = int(os.environ.get(MAX_PER_CLIENT_ENV, sys.maxsize))
     panel_workarounds.install_patch_guard()
     panel_workarounds.install_message_guard(redraw_cost)
     panel_workarounds.install_session_doors()
     panel_workarounds.install_component_guard()
-    log.info("granpack: at most %d sessions, %d per address", doors.total, doors.per_client)
+    if doors.total < sys.maxsize:
+        log.info("granpack: at most %d sessions, %d per address", doors.total,
+                 doors.per_client)
 
 
 def _libc_trim() -> Callable[[int], int] | None:

@@ -1,6 +1,9 @@
-"""A room on one server: 20 sessions at once, each moving sliders 100 times.
+"""A room on one server: 20 sessions at once, each moving sliders 100 times, then the
+same room beside a hostile session.
 
-Serves the explorer on a free port of 127.0.0.1 with the README's room options, opens
+Serves the explorer on a free port of 127.0.0.1 with the README's room command
+(``python -m app.room``; the caps per address and in all raised, since every client
+here comes from 127.0.0.1), opens
 20 sessions at once as 20 browser tabs would (the page, then Bokeh's websocket
 protocol, spoken directly: 20 browsers would compete with the server for the same
 cores, and Bokeh's Python client runs one blocking loop per session), and in each
@@ -14,7 +17,13 @@ waiting after each move until the server has sent back the redrawn picture. Prin
 * the server's resident memory (VmRSS of /proc/<pid>/status) before any session, at
   its peak (VmHWM) and after the sessions closed and the server cleaned them up.
 
-    python benchmarks/load.py [--sessions 20] [--moves 100]
+A room of as many sessions moving 5 times warms the server up first, unreported. The
+last room runs beside one hostile session, which as fast as it can sends messages of
+100 clicks on the preset buttons (the most one message may hold) and moves of the
+deepest scene the explorer draws with "compare: other loads" (m = 5, 10 000 layers),
+without waiting for a redraw; the rooms' redraw p95 are printed side by side.
+
+    python benchmarks/load.py [--sessions 20] [--moves 100] [--no-hostile]
 
 A benchmark, not a test: it asserts nothing, it prints.
 """
@@ -40,8 +49,10 @@ from tornado.httpclient import AsyncHTTPClient
 from tornado.websocket import WebSocketClientConnection, websocket_connect
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The README's room options; only the address is local.
-LIFETIME_MS, CHECK_MS, MAX_MESSAGE_BYTES = 15_000, 5_000, 1_000_000
+#: The room's session lifetime (app.room's defaults).
+LIFETIME_MS, CHECK_MS = 15_000, 5_000
+#: Caps for the benchmark: every session comes from 127.0.0.1.
+BENCH_CAP = 100
 TIMEOUT = 30.0  # s: a move with no redraw by then is an error
 #: The sliders moved in turn, and the two values each moves between.
 MOVES = (("phi", 15.0, 16.0), ("eps", 15.0, 14.0), ("m", 10, 11), ("layers", 60, 70),
@@ -57,13 +68,14 @@ def free_port() -> int:
 def serve(port: int, log: Path, extra: list[str]) -> subprocess.Popen:
     """The room command on ``port`` (with ``extra`` options), answering."""
     with log.open("w") as out:
-        server = subprocess.Popen(
-            [sys.executable, "-m", "panel", "serve", "app", "--port", str(port),
-             "--address", "127.0.0.1", "--allow-websocket-origin", f"127.0.0.1:{port}",
-             "--unused-session-lifetime", str(LIFETIME_MS),
-             "--check-unused-sessions", str(CHECK_MS),
-             "--websocket-max-message-size", str(MAX_MESSAGE_BYTES), *extra],
-            cwd=ROOT, stdout=out, stderr=subprocess.STDOUT)
+        command = ([sys.executable, "-m", "app.room", "--address", "127.0.0.1",
+                    "--port", str(port), "--max-per-client", str(BENCH_CAP),
+                    "--max-sessions", str(BENCH_CAP)] if not extra else
+                   [sys.executable, "-m", "panel", "serve", "app", "--port", str(port),
+                    "--address", "127.0.0.1", "--allow-websocket-origin",
+                    f"127.0.0.1:{port}", "--unused-session-lifetime", str(LIFETIME_MS),
+                    "--check-unused-sessions", str(CHECK_MS), *extra])
+        server = subprocess.Popen(command, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         if server.poll() is not None:
@@ -225,18 +237,96 @@ async def student(url: str, moves: int, start: asyncio.Event, ready: list, out: 
         out.errors.append(f"{type(exc).__name__}: {exc}")
 
 
-async def room(url: str, sessions: int, moves: int) -> tuple[list[Student], float]:
-    """Open ``sessions`` tabs, start their moves together, close them; the wall time."""
+#: Clicks in one hostile message: the most the server takes in one (more close it).
+CLICKS = 100
+#: The hostile session's deepest scene with "compare: other loads": m = 5 and the most
+#: layers the explorer's cost cap draws with four compared curves.
+HOSTILE_M, HOSTILE_LAYERS = 5, 10_000
+
+
+def _click(model: str) -> dict:
+    return {"kind": "MessageSent", "msg_type": "bokeh_event", "msg_data": {
+        "type": "event", "name": "button_click",
+        "values": {"type": "map", "entries": [["model", {"id": model}]]}}}
+
+
+def _controls(models: dict[str, dict], css: str) -> list[str]:
+    return [i for i, m in models.items()
+            if any(c.startswith(css) for c in m.get("attributes", {}).get("css_classes", []))]
+
+
+async def hostile(url: str, stop: asyncio.Event, sent: list[int]) -> None:
+    """Until ``stop``: 1000 preset clicks in one message, then deep scenes, as fast as
+    the socket takes them; reads (and drops) what the server sends back."""
+    tab = await Tab.open(url)
+    models = await tab.document()
+    presets = [m for m in _controls(models, "preset-") if models[m].get("name") == "Button"]
+    sliders = slider_ids(models)
+    compare = next(i for i in models if models[i].get("name", "").endswith("RadioButtonGroup")
+                   and i in _inside(models, "control-compare"))
+
+    async def drain() -> None:
+        try:
+            while True:
+                await tab.receive()
+        except (ConnectionError, asyncio.CancelledError):
+            pass
+    reader = asyncio.ensure_future(drain())
+    try:
+        while not stop.is_set():
+            await tab.send("PATCH-DOC", {"events": [_click(presets[i % len(presets)])
+                                                    for i in range(CLICKS)]})
+            await tab.send("PATCH-DOC", {"events": [
+                {"kind": "ModelChanged", "model": {"id": compare}, "attr": "active", "new": 1},
+                {"kind": "ModelChanged", "model": {"id": sliders["m"]}, "attr": "value",
+                 "new": HOSTILE_M}]})
+            for i in range(20):
+                await tab.send("PATCH-DOC", {"events": [{
+                    "kind": "ModelChanged", "model": {"id": sliders["layers"]},
+                    "attr": "value", "new": HOSTILE_LAYERS - i % 2}]})
+                await asyncio.sleep(0.005)
+            sent[0] += 22
+    except Exception as exc:  # the server closed it: a hostile session may be dropped
+        print(f"hostile session ended: {type(exc).__name__}: {exc}")
+    finally:
+        reader.cancel()
+        tab.socket.close()
+
+
+def _inside(models: dict[str, dict], css: str) -> set[str]:
+    """Ids of every model inside the control with class ``css``."""
+    root = next(m for m in models.values()
+                if css in m.get("attributes", {}).get("css_classes", []))
+    found, stack = set(), [root]
+    while stack:
+        m = models.get(stack.pop()["id"], {})
+        found.add(m.get("id"))
+        stack.extend(m.get("attributes", {}).get("children", []))
+    return found
+
+
+async def room(url: str, sessions: int, moves: int,
+               with_hostile: bool = False) -> tuple[list[Student], float]:
+    """Open ``sessions`` tabs, start their moves together (beside a hostile session if
+    ``with_hostile``), close them; the wall time."""
     students = [Student() for _ in range(sessions)]
     start, ready, tabs = asyncio.Event(), [], []
     tasks = [asyncio.ensure_future(student(url, moves, start, ready, s, tabs))
              for s in students]
     while len(ready) < sessions:
         await asyncio.sleep(0.05)
+    stop, sent = asyncio.Event(), [0]
+    attack = asyncio.ensure_future(hostile(url, stop, sent)) if with_hostile else None
+    if attack is not None:
+        await asyncio.sleep(2.0)  # the attack is under way before the room starts
     t0 = time.perf_counter()
     start.set()
     await asyncio.gather(*tasks)
     wall = time.perf_counter() - t0
+    stop.set()
+    if attack is not None:
+        await attack
+        print(f"hostile session: {sent[0]} messages sent during the room")
     for tab in tabs:
         tab.socket.close()
     return students, wall
@@ -267,7 +357,10 @@ def main() -> None:
     parser.add_argument("--sessions", type=int, default=20)
     parser.add_argument("--moves", type=int, default=100, help="slider moves per session")
     parser.add_argument("--rounds", type=int, default=2,
-                        help="rooms one after the other: memory must not grow between them")
+                        help="rooms one after the other: memory must not grow between them; "
+                             "the last beside the hostile session")
+    parser.add_argument("--no-hostile", action="store_true",
+                        help="no hostile session beside the last room")
     parser.add_argument("--threads", type=int, default=0,
                         help="panel serve --num-threads (0: the room command, none)")
     args = parser.parse_args()
@@ -284,13 +377,18 @@ def main() -> None:
         asyncio.run(room(url, 1, 1))
         alive = wait_for_cleanup(log, 1)
         warm = memory_mb(server.pid)
-        closed = 1
-        for _ in range(args.rounds):
-            students, wall = asyncio.run(room(url, args.sessions, args.moves))
+        # Then a whole room, briefly: the first of everything (compiled sweeps, caches)
+        # is not a room's cost.
+        asyncio.run(room(url, args.sessions, 5))
+        closed = 1 + args.sessions
+        alive = wait_for_cleanup(log, closed)
+        for i in range(args.rounds):
+            attacked = not args.no_hostile and i == args.rounds - 1 and args.rounds > 1
+            students, wall = asyncio.run(room(url, args.sessions, args.moves, attacked))
             peak = memory_mb(server.pid, "VmHWM")
             closed += args.sessions
             alive = wait_for_cleanup(log, closed)
-            rounds.append((students, wall, peak, memory_mb(server.pid), alive))
+            rounds.append((students, wall, peak, memory_mb(server.pid), alive, attacked))
         text = log.read_text()
     finally:
         server.terminate()
@@ -300,14 +398,21 @@ def main() -> None:
           f"each, one server{f' with --num-threads {args.threads}' if args.threads else ''}")
     print(f"server memory (RSS): idle {idle:.0f} MB, after one session {warm:.0f} MB")
     all_errors = server_errors(text)
-    for i, (students, wall, peak, after, alive) in enumerate(rounds, 1):
+    p95s = {}
+    for i, (students, wall, peak, after, alive, attacked) in enumerate(rounds, 1):
         latencies = [1e3 * x for s in students for x in s.latencies]
         errors = [e for s in students for e in s.errors]
         all_errors += errors
-        print(f"round {i}: {wall:.1f} s, errors {len(errors)}, redraw latency median "
+        p95s[attacked] = p95(latencies)
+        print(f"round {i}{' (beside the hostile session)' if attacked else ''}: "
+              f"{wall:.1f} s, errors {len(errors)}, redraw latency median "
               f"{statistics.median(latencies):.0f} ms, 95th percentile {p95(latencies):.0f} ms "
               f"({len(latencies)} redraws); memory peak {peak:.0f} MB, after the sessions "
               f"closed {after:.0f} MB ({alive} explorers alive)")
+    if len(p95s) == 2:
+        print(f"redraw p95 without / with the hostile session: {p95s[False]:.0f} / "
+              f"{p95s[True]:.0f} ms ({p95s[True] / p95s[False]:.2f}x); server peak memory "
+              f"{max(r[2] for r in rounds):.0f} MB")
     print(f"errors: {len(all_errors)}")
     for e in all_errors[:10]:
         print(f"  {e}")

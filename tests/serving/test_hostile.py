@@ -208,6 +208,27 @@ def test_a_made_up_session_id_is_refused(server):
     assert "invalid signature" in server.log().lower()
 
 
+def test_a_second_connection_to_one_session_is_closed(server):
+    async def attempt() -> int | None:
+        first = await Client.open(server)
+        ws = server.url.replace("http://", "ws://") + "/ws"
+        second = Client(await websocket_connect(ws, subprotocols=["bokeh", first.token]),
+                        first.token)
+        try:
+            header, _ = await second.receive()
+            assert header["msgtype"] == "ACK"
+            await second.send("PULL-DOC-REQ", {})
+            code = await second.closed()
+            await first.ping()  # the session's own page goes on
+            return code
+        finally:
+            first.close()
+            second.close()
+
+    server.wait_until_idle()
+    assert run(attempt()) == 1008
+
+
 # -- bursts ---------------------------------------------------------------------------------
 
 def test_a_thousand_clicks_in_one_message_are_one_redraw(server):
