@@ -15,3 +15,10 @@ def on_server_loaded(server_context: Any) -> None:
     first student's first picture. The room's guards are in place before any page."""
     install_room_guards()
     Solver().solve(Scene())
+
+
+def on_server_unloaded(server_context: Any) -> None:
+    """Stop the room's DEM worker: the exit would otherwise wait for its run to end."""
+    from . import dem_runner
+
+    dem_runner.shutdown()

@@ -42,6 +42,8 @@ _lock = threading.Lock()
 _pool: ProcessPoolExecutor | None = None
 _manager: SyncManager | None = None
 _cache: OrderedDict[tuple, DemRun] = OrderedDict()
+#: Cancel flags of the runs queued or running, so that a stopping server ends them.
+_live: set[Any] = set()
 
 
 def shared_pool() -> tuple[ProcessPoolExecutor, SyncManager]:
@@ -50,15 +52,26 @@ def shared_pool() -> tuple[ProcessPoolExecutor, SyncManager]:
     with _lock:
         if _pool is None or _manager is None:
             context = multiprocessing.get_context("spawn")
-            _manager = context.Manager()
-            _pool = ProcessPoolExecutor(1, mp_context=context)
+            # Both processes end with the server, even one stopped by a signal.
+            _manager = SyncManager(ctx=context)
+            _manager.start(initializer=solve.dem_worker_init)
+            _pool = ProcessPoolExecutor(1, mp_context=context,
+                                        initializer=solve.dem_worker_init)
         return _pool, _manager
 
 
 def shutdown() -> None:
-    """Stop the worker and the manager (tests; a server stops them when it exits)."""
+    """Stop every run, the worker and the manager: the server is stopping
+    (``app_hooks.on_server_unloaded``), or a test is done. Without it, Python's exit
+    would wait for the running DEM to finish."""
     global _pool, _manager
     with _lock:
+        for cancelled in list(_live):
+            try:
+                cancelled.set()
+            except (OSError, EOFError):
+                pass
+        _live.clear()
         if _pool is not None:
             _pool.shutdown(wait=True, cancel_futures=True)
         if _manager is not None:
@@ -137,13 +150,15 @@ class DemRunner:
         cancelled, progress = manager.Event(), manager.Queue()
         with self._lock:
             self._cancelled = cancelled
+        with _lock:
+            _live.add(cancelled)
         # The worker imports granpack only: the run stops at its next fill once
         # ``cancelled`` is set, and sends each fraction of fills done to ``progress``.
         future = pool.submit(solve.dem_worker, solve.column_of(values), protocol, cancelled,
                              progress)
         threading.Thread(target=self._watch, name="granpack-dem-watch", daemon=True,
                          args=(generation, key, future, progress, on_progress, on_result,
-                               on_error)).start()
+                               on_error, cancelled)).start()
         return generation
 
     def cancel(self) -> int:
@@ -169,7 +184,16 @@ class DemRunner:
 
     def _watch(self, generation: int, key: tuple, future: Future, progress: Any,
                on_progress: Callable[[float], None], on_result: Callable[[DemRun], None],
-               on_error: Callable[[Exception], None]) -> None:
+               on_error: Callable[[Exception], None], cancelled: Any) -> None:
+        try:
+            self._follow(generation, key, future, progress, on_progress, on_result, on_error)
+        finally:
+            with _lock:
+                _live.discard(cancelled)
+
+    def _follow(self, generation: int, key: tuple, future: Future, progress: Any,
+                on_progress: Callable[[float], None], on_result: Callable[[DemRun], None],
+                on_error: Callable[[Exception], None]) -> None:
         while not future.done():
             try:
                 fraction = progress.get(timeout=POLL)

@@ -294,11 +294,12 @@ def ensemble_job(column: Column2D, K: int, load: str,
 
 # -- real grains (DEM), P(f) and fits: what the explorer asks of granpack beyond a solve ---
 
-#: Discs of a DEM the explorer runs for a served room, at most (granpack takes 5000): a
-#: run costs about 8 ms of one core per disc (the default 630-disc column about 5 s per
-#: protocol), so 2000 discs stay under about 30 s, and the room's one DEM worker (see
-#: ``dem_runner``) is never held for minutes by one student.
-MAX_DEM_DISCS = 2000
+#: Discs of a DEM the explorer runs for a served room, at most (granpack takes 5000). A
+#: run's cost grows faster than its discs (every fill settles the whole pile): measured
+#: on 2 busy cores, the default 630-disc column takes 7.6 s, 1890 discs 141 s. 1000
+#: discs keep a run near 30 s, so the room's one DEM worker (``dem_runner``) is never
+#: held for minutes by one student.
+MAX_DEM_DISCS = 1000
 #: Where the reference curves of P(f) are drawn.
 DISTRIBUTION_F = np.linspace(0.0, 4.0, 161)
 #: The exponential tail's rate, Mueth, Jaeger and Nagel 1998.
@@ -332,6 +333,8 @@ def run_dem(values: Mapping[str, Any], protocol: str,
 dem_worker = demstore.run_to_bytes
 #: Raised in the worker when a run is superseded.
 DemInterrupted = demstore.Interrupted
+#: Started in each worker process: it ends with the server.
+dem_worker_init = demstore.worker_init
 
 
 def dem_from_bytes(data: bytes) -> DemRun:

@@ -12,7 +12,7 @@ over the plain way.
     python benchmarks/latency.py --dem [--presses N]
 
 ``--dem`` times the default scene's explorer with no DEM running, then with one DEM
-running in another tab of the same server (a column of 1890 discs, not shipped, so the
+running in another tab of the same server (a column of 998 discs, not shipped, so the
 room's DEM worker process computes it), and prints both.
 
 A benchmark, not a test: it asserts nothing, it prints.
@@ -129,9 +129,9 @@ def measure(page: Page, url: str, presses: int) -> list[float]:
     return out
 
 
-#: The other tab's DEM: 10 x 180 = 1890 discs, near the room's cap, so that it runs for
-#: the whole measurement; a seed of its own each time, so that no cache answers it.
-DEM_SCENE = "?m=10&layers=180&seed={seed}"
+#: The other tab's DEM: 10 x 95 = 998 discs, at the room's cap, so that it runs for the
+#: whole measurement; a seed of its own each time, so that no cache answers it.
+DEM_SCENE = "?m=10&layers=95&seed={seed}"
 
 
 def measure_with_dem(browser: object, port: int, presses: int) -> tuple[list[float], bool]:

@@ -145,3 +145,22 @@ def run_to_bytes(column: Column2D, protocol: str, cancelled: Any = None,
             raise Interrupted()
 
     return dumps(simulate(column, protocol=protocol, progress=report))
+
+
+def worker_init() -> None:
+    """For a worker process running :func:`run_to_bytes`: on Linux, end it when the
+    process that started it ends, so that a server stopped by a signal (which skips
+    Python's exit handlers) leaves no worker running a DEM behind. Elsewhere nothing."""
+    import ctypes
+    import ctypes.util
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+    except OSError:
+        return
+    PR_SET_PDEATHSIG = 1
+    libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)

@@ -132,7 +132,7 @@ def test_a_column_past_the_cap_is_refused_with_the_cap(explorer):
     explorer.request("layers", 300)
     explorer.request("m", 20)
     explorer.request("dem", True)
-    assert "at most 2,000 discs" in explorer.message and explorer.solution.dem is None
+    assert "at most 1,000 discs" in explorer.message and explorer.solution.dem is None
 
 
 def test_a_fit_to_the_dem_and_to_a_file(explorer):
