@@ -48,6 +48,13 @@ HELP = {
     "ensemble": "Solve K packings with seeds seed, seed + 1, …: their mean and the band "
                 "holding 90 % of them. Matters only with a radius spread above 0.",
     "packings": "How many packings the ensemble solves. Matters only with the ensemble on.",
+    "silo_D": "The silo's inner diameter: the wider the silo, the less wall per tonne of "
+              "fill, and the higher the pressure it levels off at.",
+    "silo_height": "How deep the silo is filled; the plot runs from the top surface down.",
+    "solid": "A bulk solid of EN 1991-4 Annex E: its unit weight, wall friction and K.",
+    "wall": "The wall's surface: D1 polished, D2 smooth, D3 rough; it sets μ.",
+    "silo_rho": "Bulk density of the fill; 0 takes the solid's own (its upper unit weight "
+                "over g).",
 }
 
 

@@ -63,6 +63,7 @@ class Explorer(param.Parameterized):
         self.dem_runner = DemRunner()
         self._dem_run: DemRun | None = None
         self._preset: dict[str, Any] | None = None
+        self._silo_shown = False  # the silo is computed only while its tab is shown
         self._reverting = False
         self.good = self.scene.values()
         self.solution: Solution | None = None
@@ -139,6 +140,7 @@ class Explorer(param.Parameterized):
         if values != self._preset:
             self.caption = ""
         self._draw(solution)
+        self._start_silo()  # the scene's grains fill the silo too
         self._start_ensemble()
         self._start_dem()
 
@@ -179,10 +181,32 @@ class Explorer(param.Parameterized):
 
     # -- the ensemble (fidelity level 4), only while its switch is on --------------------
 
+    def show_silo(self, shown: bool) -> None:
+        """Compute the silo while its view is on screen, and only then."""
+        self._silo_shown = shown
+        self._start_silo()
+
+    def _start_silo(self) -> None:
+        solution = self.solution
+        if solution is None:
+            return
+        if not self._silo_shown:
+            if solution.silo is not None:
+                self._redraw(replace(solution, silo=None))
+            return
+        try:
+            silo = solve.silo_of(self.good, self.settings.values())
+        except (TypeError, ValueError) as exc:
+            self.message = f"Silo refused: {exc}."
+            return
+        self._redraw(replace(solution, silo=silo))
+
     def _settings_changed(self, *events: param.parameterized.Event) -> None:
         if self.solution is not None and self.solution.query != self.query():
             self._say(self.solution)  # the address bar holds every setting
         names = {e.name for e in events}
+        if names & set(solve.SILO_SETTINGS):
+            self._start_silo()
         if names & set(ENSEMBLE_SETTINGS):
             self._start_ensemble()
         if names & set(DEM_SETTINGS):

@@ -17,7 +17,7 @@ import numpy as np
 
 from granpack.saturation import SaturationView
 
-from .solution import BaseCurves, ContactForces, EnsembleCurve, Experiment
+from .solution import BaseCurves, ContactForces, EnsembleCurve, Experiment, SiloCurves
 
 
 def _csv(title: str, scene: Mapping[str, Any] | None, header: Sequence[str],
@@ -98,3 +98,12 @@ def saturation_csv(view: SaturationView, experiments: Sequence[Experiment],
                                  strict=True)]
     return _csv("saturation pressure against container diameter, Fig. 7 (granpack explorer)",
                 scene, ["series", "label", "diameter_m", "pressure_Pa", "note"], rows)
+
+
+def silo_csv(silo: SiloCurves) -> str:
+    """The silo: one row per depth, the model and both Janssen curves, Pa."""
+    rows = zip(silo.depth.tolist(), silo.model.tolist(), silo.janssen_en.tolist(),
+               silo.janssen_jaky.tolist(), strict=True)
+    return _csv("vertical pressure in a silo, EN 1991-4 Annex E solid (granpack explorer)",
+                silo.inputs, ["depth_m", "model_Pa", "janssen_EN1991_K_Pa",
+                              "janssen_Jaky_K_Pa"], rows)

@@ -29,7 +29,7 @@ from typing import Any
 
 from bokeh.document import Document
 from bokeh.model import Model
-from bokeh.models import Checkbox, FileInput, LayoutDOM, RadioButtonGroup, Range
+from bokeh.models import Checkbox, FileInput, LayoutDOM, RadioButtonGroup, Range, Tabs
 from bokeh.models.widgets import AbstractSlider, InputWidget
 
 log = logging.getLogger("granpack.serving.guards")  # through serving's handler
@@ -65,8 +65,10 @@ def _named(*names: str) -> Callable[[Model], bool]:
 ATTRS: dict[str, Callable[[Model], bool]] = {
     "value": _kinds(AbstractSlider, InputWidget),
     "value_throttled": _kinds(AbstractSlider, InputWidget),
-    "active": _kinds(RadioButtonGroup, Checkbox),
+    "active": _kinds(RadioButtonGroup, Checkbox, Tabs),  # a tab chosen: the silo's
     "filename": _kinds(FileInput), "mime_type": _kinds(FileInput),
+    # A CSV download button: its click asks the server for the file.
+    "clicks": _named("FileDownload"),
     "start": _kinds(Range), "end": _kinds(Range),
     **{size: _kinds(LayoutDOM) for size in (
         "inner_width", "inner_height", "outer_width", "outer_height", "visible")},

@@ -30,7 +30,7 @@ from .panel_workarounds import (
     LiveIntSlider,
     install_patch_guard,
 )
-from .scene import EnsembleSettings, Scene, scene_from_query
+from .scene import SOLIDS, WALL_TYPES, EnsembleSettings, Scene, scene_from_query
 from .solve import Solver, refusal
 from .views import Views
 
@@ -60,11 +60,16 @@ CONTROLS = {
     "grain_mm": "slider", "density": "slider", "r_ratio": "slider", "compare": "buttons",
     "ensemble": "checkbox", "packings": "slider",
     "dem": "checkbox", "protocol": "buttons", "fit_eps": "checkbox",
+    "silo_D": "slider", "silo_height": "slider", "solid": "buttons", "wall": "buttons",
+    "silo_rho": "slider",
 }
+#: The silo's controls sit in its own tab, beside its plot, not in the sidebar.
+SILO_CONTROLS = ("silo_D", "silo_height", "solid", "wall", "silo_rho")
 #: Button labels of the choices, label -> value.
 CHOICES = {"load": {"none": "none", "uniform": "uniform", "point": "point"},
            "compare": {"none": "none", "other loads": "loads", "other widths": "widths"},
-           "protocol": {"mobilised": "mobilised", "as poured": "poured"}}
+           "protocol": {"mobilised": "mobilised", "as poured": "poured"},
+           "solid": {name: name for name in SOLIDS}, "wall": {w: w for w in WALL_TYPES}}
 
 
 def control(owner: param.Parameterized, name: str) -> pn.widgets.Widget:
@@ -185,8 +190,10 @@ def _notice_html(explorer: Explorer) -> str:
 #: The page fills the window on a wide screen; on a narrow one it grows and scrolls.
 NARROW = "(max-width: 980px)"
 #: Tab names wrap onto a second line rather than push the page sideways.
-NARROW_TABS = ".bk-header { flex-wrap: wrap; }"
+NARROW_TABS = (".bk-header, .bk-headers-wrapper, .bk-headers { flex-wrap: wrap; "
+               "overflow: visible; } .bk-headers { display: flex; }")
 FIG7_TAB = "Fig. 7 (3-D)"
+SILO_TAB = "Silo"
 PAGE_CSS = f":host {{ height: 100vh; }} @media {NARROW} {{ :host {{ height: auto; }} }}"
 NARROW_CSS = f"@media {NARROW} {{ :host {{ height: auto !important; }} }}"
 SIDEBAR_CSS = (f"@media {NARROW} {{ :host {{ width: 100% !important; height: auto !important;"
@@ -205,7 +212,7 @@ def _meta_viewport() -> None:
 def configure() -> None:
     """Load Panel's extensions for a served page, with fonts sized for a projector."""
     # Bokeh widgets read their font size from this variable, through their shadow roots.
-    pn.extension(design="native", global_css=[":root { --bokeh-font-size: 16px; }"],
+    pn.extension("mathjax", design="native", global_css=[":root { --bokeh-font-size: 16px; }"],
                  disconnect_notification=DISCONNECTED)
     install_patch_guard()
 
@@ -217,7 +224,11 @@ def widget_label(explorer: Explorer, name: str) -> str:
 
 def _sidebar(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) -> pn.Column:
     items: list[pn.viewable.Viewable] = []
+    position: dict[str, int] = {}  # where each control's item starts
     for name in CONTROLS:
+        if name in SILO_CONTROLS:
+            continue
+        position[name] = len(items)
         widgets[name] = widget = control(explorer.owner(name), name)
         _link(explorer, widget, name)
         if name in CHOICES:
@@ -246,7 +257,7 @@ def _sidebar(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) -> pn.Co
 
     explorer.param.watch(follow, "progress")
     explorer.settings.param.watch(follow, "ensemble")
-    items.insert(list(CONTROLS).index("dem"), progress)
+    items.insert(position["dem"], progress)
     # The DEM's progress, shown while it runs, right under its switch.
     dem_progress = pn.indicators.Progress(value=0, max=100, visible=False, height=16,
                                           sizing_mode="stretch_width", margin=(0, 10),
@@ -257,7 +268,7 @@ def _sidebar(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) -> pn.Co
         dem_progress.visible = explorer.dem_running
 
     explorer.param.watch(follow_dem, ["dem_progress", "dem_running"])
-    items.insert(list(CONTROLS).index("dem") + 2, dem_progress)
+    items.insert(position["dem"] + 2, dem_progress)
     items += _fit_controls(explorer)
     return pn.Column(*items, width=330, scroll=True, sizing_mode="stretch_height",
                      margin=(0, 6), stylesheets=[SIDEBAR_CSS], css_classes=["sidebar"])
@@ -323,6 +334,26 @@ def _limits(explorer: Explorer) -> pn.pane.HTML:
 
     explorer.param.watch(follow, "drawn")
     return pane
+
+
+def _silo_controls(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) -> pn.Column:
+    """The silo's controls, beside its plot."""
+    items: list[pn.viewable.Viewable] = []
+    for name in SILO_CONTROLS:
+        widgets[name] = widget = control(explorer.owner(name), name)
+        _link(explorer, widget, name)
+        if name in CHOICES:
+            label = pn.pane.HTML(f"<b>{html.escape(widget_label(explorer, name))}</b>",
+                                 styles={"font-size": "16px"}, margin=(6, 10, 0, 10))
+            items.append(pn.Column(label, widget, sizing_mode="stretch_width"))
+        else:
+            items.append(widget)
+    note = pn.pane.HTML("<div class='help' style='font-size:13px;color:#555'>The grains' "
+                        "diameter and ε are the column's, on the left.</div>",
+                        margin=(4, 12), sizing_mode="stretch_width")
+    for name, item in zip(SILO_CONTROLS, items, strict=True):  # side by side, as fit
+        item.width, item.sizing_mode = (430 if name == "solid" else 215), None
+    return pn.FlexBox(*items, note, flex_wrap="wrap", sizing_mode="stretch_width")
 
 
 def _header(explorer: Explorer) -> pn.Row:
@@ -406,6 +437,8 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
                              sizing_mode="stretch_both")),
         ("Real grains (DEM)", shown.dem),
         ("Force distribution P(f)", shown.distribution),
+        (SILO_TAB, pn.Column(_silo_controls(explorer, widgets), shown.silo,
+                             sizing_mode="stretch_both")),
     ]
     plots = pn.Tabs(
         *tabs, sizing_mode="stretch_both", min_height=540, dynamic=False,
@@ -418,6 +451,9 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
             plots.active = [name for name, _ in tabs].index(FIG7_TAB)
 
     explorer.param.watch(show_fig7, "caption")
+    silo_at = [name for name, _ in tabs].index(SILO_TAB)
+    # The silo is computed only while its tab is shown.
+    plots.param.watch(lambda e: explorer.show_silo(e.new == silo_at), "active")
     # Side by side on a wide screen; on a narrow one (a phone) the controls, the map
     # and the plots wrap into one column and the page scrolls.
     plots.styles = {"flex": "1 1 520px", "min-width": "0"}

@@ -24,6 +24,7 @@ import param
 import yaml
 
 from granpack import geometry, loads
+from granpack.silo import WALL_TYPES
 
 #: The model's angles lie in [0, 90) degrees; sliders stop one step short of 90.
 RIGHT_ANGLE = 90.0
@@ -74,6 +75,8 @@ R_RATIO_SLIDER_START = 3.5
 MAX_GRAIN_MM = 100.0
 MAX_DENSITY = 20_000.0
 PRESETS_FILE = Path(__file__).with_name("presets.yml")
+#: The bulk solids of EN 1991-4 Annex E that granpack ships (``silo.bulk_solids``).
+SOLIDS = ("default solid", "wheat", "maize", "sand", "cement")
 
 #: Why the model (or the explorer's own drawing cap) refuses a scene, or None.
 Refusal = Callable[[Mapping[str, Any]], "str | None"]
@@ -350,6 +353,33 @@ class EnsembleSettings(Bounded):
     fit_eps = param.Boolean(
         False, label="Fit ε too",
         doc="Fit the internal friction ε as well as the wall friction φ.",
+    )
+    # A silo in real units (EN 1991-4 Annex E solids): its own tab, computed only while
+    # that tab is shown; the grains' size and eps are the scene's.
+    silo_D = param.Number(
+        4.0, bounds=(0.0, 100.0), inclusive_bounds=(False, True), softbounds=(0.5, 40.0),
+        step=0.5, label="Silo diameter D (m)",
+        doc="Inner diameter of the cylindrical silo, m.",
+    )
+    silo_height = param.Number(
+        20.0, bounds=(0.0, 200.0), inclusive_bounds=(False, True), softbounds=(1.0, 60.0),
+        step=0.5, label="Fill height H (m)",
+        doc="Height of the fill, m: the plot runs from its top surface down to the floor.",
+    )
+    solid = param.Selector(
+        objects=list(SOLIDS), default="wheat", label="Bulk solid (EN 1991-4 Annex E)",
+        doc="A solid of EN 1991-4 Table E.1: its unit weight, wall friction and K.",
+    )
+    wall = param.Selector(
+        objects=list(WALL_TYPES), default="D2", label="Wall type",
+        doc="D1 polished (stainless steel), D2 smooth (mild steel, smooth concrete), D3 "
+            "rough (rough concrete, corroded steel): sets the wall friction μ.",
+    )
+    silo_rho = param.Number(
+        0.0, bounds=(0.0, 1e5), softbounds=(0.0, 2500.0), step=10.0,
+        label="Bulk density (kg/m³; 0: the solid's)",
+        doc="Bulk density of the fill, kg/m^3; 0 takes the solid's upper unit weight of "
+            "EN 1991-4 over g (wheat: 9 kN/m³, 917 kg/m³).",
     )
 
 

@@ -24,6 +24,7 @@ import numpy as np
 
 import granpack
 from granpack import Column2D, MeanField3D, ModelLimitError, Network2D, data, demstore
+from granpack.constants import STANDARD_GRAVITY
 from granpack.curvefile import read_curve_csv
 from granpack.dem import KINDS, DemRun, simulate
 from granpack.distribution import exponential_tail, q_model
@@ -31,6 +32,7 @@ from granpack.ensemble import merge
 from granpack.loads import top_distribution, top_load
 from granpack.meanfield2d import meanfield_curve, meanfield_saturation
 from granpack.saturation import GRAIN_RADII, model_over_points, saturation_lines
+from granpack.silo import silo_pressures
 
 from .scene import Scene, check_drawable
 from .solution import (
@@ -44,6 +46,7 @@ from .solution import (
     Fig7Fits,
     FitCurve,
     Packing,
+    SiloCurves,
     Solution,
 )
 
@@ -84,6 +87,30 @@ def limits_of(column: Column2D) -> dict[str, float]:
     lo, hi = float(theta.min()), float(theta.max())
     return {"theta_min": lo, "theta_max": hi, "eps_max": 90.0 - hi,
             "phi_max": lo + column.eps}
+
+
+#: The silo's settings (``EnsembleSettings``), by name.
+SILO_SETTINGS = ("silo_D", "silo_height", "solid", "wall", "silo_rho")
+
+
+def silo_of(values: Mapping[str, Any], settings: Mapping[str, Any]) -> SiloCurves:
+    """The silo of ``settings`` filled with the scene's grains (their diameter and eps):
+    the model's vertical pressure and Janssen's with K from Jaky and from EN 1991-4."""
+    rho = settings["silo_rho"] or None  # 0: the solid's own unit weight over g
+    silo = silo_pressures(settings["silo_D"], settings["silo_height"], settings["solid"],
+                          settings["wall"], grain_diameter=1e-3 * values["grain_mm"],
+                          eps=values["eps"], rho=rho)
+    solid = silo.solid
+    inputs = {"solid": solid.name, "wall": silo.wall, "D_m": silo.D,
+              "height_m": settings["silo_height"], "rho_kg_m3": silo.rho,
+              "gamma_N_m3": silo.rho * STANDARD_GRAVITY, "mu_w": silo.mu_w,
+              "phi_deg": silo.phi, "eps_deg": silo.eps, "K_m": solid.K_m,
+              "K_jaky": solid.K_jaky, "phi_im_deg": solid.phi_im,
+              "grain_diameter_m": silo.grain_diameter}
+    return SiloCurves(depth=silo.depth, model=silo.model, janssen_jaky=silo.janssen_jaky,
+                      janssen_en=silo.janssen_en, inputs=inputs,
+                      saturation={"model": silo.saturation_model,
+                                  "jaky": silo.saturation_jaky, "en": silo.saturation_en})
 
 
 def top_load_of(column: Column2D, values: Mapping[str, Any]) -> float:

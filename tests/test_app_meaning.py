@@ -191,3 +191,27 @@ def test_grain_size_and_density_scale_the_pressures():
     np.testing.assert_allclose(small.curves.network,
                                granpack.solve_network(column, "none", 0.0).base_pressure)
     assert SATURATION in Explorer().views.basecurve.curves.data["label"]
+
+
+def test_the_silo_is_computed_only_while_shown_and_matches_en_1991_4_by_hand():
+    from app.scene import SOLIDS
+    from granpack.silo import bulk_solids
+
+    assert SOLIDS == tuple(bulk_solids())
+    e = Explorer()
+    assert e.solution.silo is None  # not shown: not computed
+    e.show_silo(True)
+    silo = e.solution.silo
+    # Wheat in a 4 m silo with a D2 wall, 20 m deep: gamma 9 kN/m^3, mu 0.38, K_m 0.54.
+    gamma, D, mu, K, z = 9000.0, 4.0, 0.38, 0.54, 20.0
+    by_hand = gamma * D / (4 * mu * K) * (1 - np.exp(-4 * mu * K * z / D))
+    assert by_hand == pytest.approx(43.1e3, abs=50)
+    at = np.interp(z, silo.depth, silo.janssen_en)
+    assert at == pytest.approx(by_hand, rel=1e-3)
+    assert e.views.silo.source.data["en"][-1] == pytest.approx(silo.janssen_en[-1] * 1e-3,
+                                                                rel=1e-6)
+    assert e.request("wall", "D3") and e.solution.silo.inputs["mu_w"] == 0.57
+    e.show_silo(False)
+    assert e.solution.silo is None
+    assert e.request("silo_D", 8.0) and e.solution.silo is None  # hidden: nothing computed
+    assert "depth_m" in e.views.silo.csv()

@@ -19,6 +19,7 @@ from .fit import FitText
 from .forcemap import ForceMap
 from .overlay import CurveOverlay
 from .saturation import SaturationPlot
+from .silo import SiloPlot
 from .status import StatusBar
 
 __all__ = ["BaseCurvePlot", "CurveOverlay", "DemMap", "DistributionPlot", "Fig7Fit",
@@ -36,6 +37,8 @@ class Views:
     dem: View = field(default_factory=DemMap)
     distribution: View = field(default_factory=DistributionPlot)
     fit: View = field(default_factory=FitText)
+    #: A silo in real units; its solution part is there only while its tab is shown.
+    silo: View = field(default_factory=SiloPlot)
     #: The model's limit, the DEM's points and a fit on the base-pressure plot; only on
     #: a plot with a figure of its own.
     overlay: View | None = None
@@ -52,7 +55,8 @@ class Views:
     def pictures(self) -> tuple[View, ...]:
         """The views that draw the solution on figures of their own, in the order they
         are updated."""
-        return (self.forcemap, self.basecurve, self.saturation, self.dem, self.distribution)
+        return (self.forcemap, self.basecurve, self.saturation, self.dem, self.distribution,
+                self.silo)
 
     @property
     def extras(self) -> tuple[View, ...]:

@@ -173,3 +173,22 @@ def test_with_the_ensemble_on_every_typed_value_brings_its_band(browser, server)
         assert query.get("ensemble") == "True"
     finally:
         page.context.close()
+
+
+@pytest.mark.browser
+def test_the_silo_tab_draws_en_1991_4_janssen_as_computed_by_hand(browser, server, tmp_path):
+    page = opened(browser, server, LAPTOP, "?silo_D=4&silo_height=20&solid=wheat&wall=D2")
+    try:
+        silo = "Bokeh.documents[0].get_model_by_name('silo-curves').data"
+        assert page.evaluate(f"() => {silo}.depth.length") == 0  # not shown: not computed
+        page.get_by_text("Silo", exact=True).click()
+        page.wait_for_function(f"() => {silo}.depth.length > 0")
+        data = page.evaluate(f"""() => {{ const d = {silo};
+            return {{depth: Array.from(d.depth), en: Array.from(d.en)}}; }}""")
+        page.mouse.move(2, LAPTOP["height"] - 2)
+        page.screenshot(path=str(tmp_path / "silo.png"))
+    finally:
+        page.context.close()
+    # Wheat, D = 4 m, wall D2: gamma 9 kN/m^3, mu 0.38, K_m 0.54 give 43.1 kPa at 20 m.
+    at_20m = float(np.interp(20.0, data["depth"], data["en"]))
+    assert at_20m == pytest.approx(43.1, abs=0.05)

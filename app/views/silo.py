@@ -1,0 +1,100 @@
+"""A silo in real units: vertical pressure against depth, kPa and m, for an engineer's
+what-if. The model's 3-D mean field beside Janssen with K from EN 1991-4 and from Jaky,
+for a bulk solid of EN 1991-4 Annex E; depth runs down, as in a silo."""
+
+from __future__ import annotations
+
+import numpy as np
+import panel as pn
+from bokeh.models import ColumnDataSource, HoverTool, NumeralTickFormatter
+
+from granpack.silo import WALL_NAMES
+
+from ..export import silo_csv
+from ..solution import SiloCurves, Solution
+from .base import (
+    BLUE,
+    GREEN,
+    ORANGE,
+    StickyRange,
+    extras,
+    f32,
+    legend_html,
+    line_swatch,
+    styled_figure,
+    title_html,
+    titled_plot,
+    update_source,
+)
+
+KPA = 1e-3  # Pa -> kPa, as engineers read silo pressures
+MODEL = "model (3-D mean field, eq. 12-15)"
+EN = "Janssen, K = K_m of EN 1991-4"
+JAKY = "Janssen, K = 1 − sin φ_im (Jaky)"
+STYLES = {MODEL: (BLUE, 3.5, "solid"), EN: (GREEN, 3.0, "dashed"),
+          JAKY: (ORANGE, 3.0, "dotted")}
+
+
+class SiloPlot:
+    """Vertical pressure against depth in a silo: the model and Janssen twice."""
+
+    title = title_html("Silo: vertical pressure against depth (EN 1991-4 solids)")
+
+    def __init__(self) -> None:
+        self.source = ColumnDataSource(dict(depth=[], model=[], en=[], jaky=[]),
+                                       name="silo-curves")
+        self.x = StickyRange("silo-x")
+        self.y = StickyRange("silo-y")
+        fig = styled_figure("silo", "vertical pressure p_v (kPa)", "depth below the top (m)",
+                            x_range=self.x.range, y_range=self.y.range)
+        fig.xaxis.formatter = NumeralTickFormatter(format="0,0")
+        lines = []
+        for label, column in ((JAKY, "jaky"), (EN, "en"), (MODEL, "model")):
+            color, width, dash = STYLES[label]
+            lines.append(fig.line(column, "depth", source=self.source, line_color=color,
+                                  line_width=width, line_dash=dash))
+        fig.add_tools(HoverTool(renderers=[lines[-1]], mode="hline", tooltips=[
+            ("depth", "@depth{0.00} m"), ("model", "@model{0,0.0} kPa"),
+            ("Janssen, EN 1991-4 K", "@en{0,0.0} kPa"), ("Janssen, Jaky K", "@jaky{0,0.0} kPa")]))
+        self.figure = fig
+        self._legend = pn.pane.HTML(self._legend_html(None), width=290, margin=(30, 6))
+        self._shown: SiloCurves | None = None
+        self._panel: pn.Column | None = None
+
+    def __panel__(self) -> pn.Column:
+        if self._panel is None:
+            self._panel = titled_plot(self.title, self.figure, self._legend,
+                                      extras("silo", self.csv, "silo.csv"))
+        return self._panel
+
+    def csv(self) -> str:
+        """The silo's curves as CSV, at full precision."""
+        return "" if self._shown is None else silo_csv(self._shown)
+
+    @staticmethod
+    def _legend_html(silo: SiloCurves | None) -> str:
+        rows = [([line_swatch(*STYLES[label])], label) for label in (MODEL, EN, JAKY)]
+        if silo is None:
+            return legend_html(rows)
+        i = silo.inputs
+        note = (f"{i['solid']}, wall {i['wall']} ({WALL_NAMES[i['wall']]}): "
+                f"γ = {i['gamma_N_m3'] * KPA:.3g} kN/m³, μ = {i['mu_w']:.2f}, "
+                f"K_m = {i['K_m']:.2f}, 1 − sin φ_im = {i['K_jaky']:.2f}; model with "
+                f"{i['grain_diameter_m'] * 1e3:.3g} mm grains, ε = {i['eps_deg']:g}°. "
+                f"At the floor: model {silo.model[-1] * KPA:,.1f}, EN K "
+                f"{silo.janssen_en[-1] * KPA:,.1f}, Jaky K {silo.janssen_jaky[-1] * KPA:,.1f} kPa.")
+        return legend_html(rows, note)
+
+    def update(self, solution: Solution) -> None:
+        """Draw the solution's silo, if it has one (only while the silo is shown)."""
+        silo = solution.silo
+        if silo is None or silo is self._shown:
+            return
+        self._shown = silo
+        update_source(self.source, depth=f32(silo.depth), model=f32(silo.model * KPA),
+                      en=f32(silo.janssen_en * KPA), jaky=f32(silo.janssen_jaky * KPA))
+        top = max(float(np.max(p)) for p in (silo.model, silo.janssen_en, silo.janssen_jaky))
+        self.x.fit(0.0, top * KPA)
+        # Depth runs down from the top surface, as in the silo.
+        self.y.set(float(silo.depth[-1]) * 1.02, 0.0)
+        self._legend.object = self._legend_html(silo)
