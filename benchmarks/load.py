@@ -260,7 +260,7 @@ async def hostile(url: str, stop: asyncio.Event, sent: list[int]) -> None:
     the socket takes them; reads (and drops) what the server sends back."""
     tab = await Tab.open(url)
     models = await tab.document()
-    presets = [m for m in _controls(models, "preset-") if models[m].get("name") == "Button"]
+    presets = _controls(models, "preset-")
     sliders = slider_ids(models)
     compare = next(i for i in models if models[i].get("name", "").endswith("RadioButtonGroup")
                    and i in _inside(models, "control-compare"))

@@ -231,7 +231,10 @@ def test_a_second_connection_to_one_session_is_closed(server):
 
 # -- bursts ---------------------------------------------------------------------------------
 
-def test_a_thousand_clicks_in_one_message_are_one_redraw(server):
+@pytest.mark.parametrize("clicks", [1000, guards.MAX_EVENTS])
+def test_many_clicks_in_one_message_hold_up_nobody(server, clicks):
+    """Past MAX_EVENTS the message is refused whole; up to it, the clicks collapse to
+    the last, one preset's redraw."""
     async def attack() -> list[float]:
         stop = asyncio.Event()
         ping = asyncio.ensure_future(pinger(server, stop))
@@ -242,15 +245,18 @@ def test_a_thousand_clicks_in_one_message_are_one_redraw(server):
                    if any(c.startswith("preset-")
                           for c in m.get("attributes", {}).get("css_classes", []))]
         assert presets
-        await client.patch(*[click(presets[i % len(presets)]) for i in range(1000)])
+        await client.patch(*[click(presets[i % len(presets)]) for i in range(clicks)])
         client.close()  # and leaves at once
         await asyncio.sleep(3.0)
         stop.set()
         return await ping
 
     server.wait_until_idle()
+    mark = len(server.log())
     times = run(attack())
     assert blocked(times) < MAX_BLOCK, f"longest wait {blocked(times):.3f} s"
+    refused = "closed a connection that sent 1,000 events" in server.log()[mark:]
+    assert refused == (clicks > guards.MAX_EVENTS)
 
 
 def test_a_flood_of_moves_is_paced_and_ends_on_the_last_value(server):
