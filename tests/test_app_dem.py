@@ -195,3 +195,13 @@ def test_fig7_shows_the_model_fitted_to_the_experiments_and_says_how_far():
     assert label.startswith("Li 2010") and d.size == p.size and np.all(p > 0)
     view = e.views.fig7fit
     assert len(view.lines.data["xs"]) == 2 and "out of the model" in view.pane.object
+
+
+def test_the_ensemble_band_says_when_it_holds_only_the_valid_packings():
+    e = Explorer()
+    e.scene.param.update(m=20, layers=1500, spread=0.3, seed=1)
+    e.settings.param.update(packings=20, ensemble=True)
+    ensemble = e.solution.ensemble
+    assert ensemble is not None and ensemble.complete
+    assert ensemble.fewest_valid is not None and ensemble.fewest_valid < ensemble.done
+    assert f"down to {ensemble.fewest_valid} of 20" in e.views.overlay.text
