@@ -149,7 +149,7 @@ def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page, 
 def test_a_link_out_of_range_opens_the_nearest_valid_scene_with_a_message(open_page):
     page = open_page("?eps=40&m=0&layers=30")
     text = page.locator(".notice-refused").inner_text()
-    assert "m = 0 lies outside [1, 1000]; took 1" in text
+    assert "m lies outside [1, 1000]; took 1" in text  # a link's own text is never shown
     assert "theta + eps must stay below 90 degrees" in text
     page.wait_for_function("() => window.location.search.includes('m=1&')")
     drawn = scene_in_address_bar(page)
