@@ -249,6 +249,8 @@ def _feed(handler: WSHandler, original: Callable[..., Any], frames: list[str]) -
     async def feed() -> None:
         async with reading.lock:
             for frame in frames:
+                if handler.ws_connection is None:  # closed while this waited: Bokeh has
+                    return  # already let go of its session
                 await original(handler, frame)
     IOLoop.current().add_callback(feed)
 

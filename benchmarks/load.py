@@ -404,6 +404,8 @@ def main() -> None:
         errors = [e for s in students for e in s.errors]
         all_errors += errors
         p95s[attacked] = p95(latencies)
+        for e in errors[:3]:
+            print(f"  round {i}: {e}")
         print(f"round {i}{' (beside the hostile session)' if attacked else ''}: "
               f"{wall:.1f} s, errors {len(errors)}, redraw latency median "
               f"{statistics.median(latencies):.0f} ms, 95th percentile {p95(latencies):.0f} ms "
