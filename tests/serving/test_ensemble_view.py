@@ -180,6 +180,10 @@ def test_a_large_ensemble_shows_progress_and_a_new_scene_supersedes_it(server, b
     # 500 packings of a 20 x 4000 column: three chunks of about a second each.
     context, page = open_explorer(browser, server, "?m=20&layers=4000")
     try:
+        # The sidebar's sliders are drawn a little after the first picture on a busy
+        # machine: a value sent to one not yet drawn fails in BokehJS.
+        page.locator(".control-packings .noUi-handle").first.wait_for()
+        page.locator(".control-m .noUi-handle").first.wait_for()
         page.evaluate(SEND, [page.evaluate(FIND, ["packings", "Slider"]), "value", 500])
         page.locator(".control-ensemble input").check()
         page.wait_for_function(f"() => /ensemble \\d+ of 500 packings \\(\\d+ %\\)/"
