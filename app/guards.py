@@ -243,8 +243,9 @@ def read_content(text: str | bytes) -> dict[str, Any]:
 MIN_GAP = 0.05
 #: A session waits this many times its last redraw before its next patch goes through, so
 #: that a session redrawing as fast as it can takes at most 1 / (1 + GAP_FACTOR) of the
-#: event loop and leaves the rest to the room.
-GAP_FACTOR = 2.0
+#: event loop (a fifth) and leaves the rest to the room; a person dragging a slider over
+#: a 20 ms scene still sees 10 redraws a second.
+GAP_FACTOR = 4.0
 
 
 class Gate:

@@ -19,6 +19,7 @@ import time
 import urllib.error
 import urllib.request
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 from bokeh.util.token import generate_jwt_token
@@ -54,8 +55,11 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     stop_server(srv)
 
 
-def run(coroutine):  # one event loop per test: the clients are tornado's
-    return asyncio.run(coroutine)
+def run(coroutine):
+    """Run a client's coroutine on an event loop of its own, in a thread of its own: the
+    browser tests' Playwright holds a loop in this one."""
+    with ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, coroutine).result()
 
 
 async def pinger(server: Server, stop: asyncio.Event, every: float = 0.05) -> list[float]:
