@@ -196,6 +196,11 @@ FIG7_TAB = "Fig. 7 (3-D)"
 SILO_TAB = "Silo"
 PAGE_CSS = f":host {{ height: 100vh; }} @media {NARROW} {{ :host {{ height: auto; }} }}"
 NARROW_CSS = f"@media {NARROW} {{ :host {{ height: auto !important; }} }}"
+#: On a narrow screen the tabs and their content are as tall as what they hold: a
+#: height or maximum height taken from the window would let the text under a plot
+#: run over it.
+NARROW_GROW = (f"@media {NARROW} {{ :host {{ height: auto !important; "
+               "max-height: none !important; }} }}")
 SIDEBAR_CSS = (f"@media {NARROW} {{ :host {{ width: 100% !important; height: auto !important;"
                " max-height: none !important; }} }}")
 #: The page's <head>: a phone then lays it out at its own width, not at 980 px.
@@ -431,8 +436,10 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
         pn.state.onload(shown.status.send_address)
 
     tabs = [
+        # On a phone the tab grows to hold the plot and the fit text under it.
         ("Base pressure", pn.Column(shown.basecurve, *filter(None, [shown.overlay]),
-                                    shown.fit, sizing_mode="stretch_both")),
+                                    shown.fit, sizing_mode="stretch_both",
+                                    stylesheets=[NARROW_GROW])),
         (FIG7_TAB, pn.Column(shown.saturation, *filter(None, [shown.fig7fit]),
                              sizing_mode="stretch_both")),
         ("Real grains (DEM)", shown.dem),
@@ -443,7 +450,7 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
     plots = pn.Tabs(
         *tabs, sizing_mode="stretch_both", min_height=540, dynamic=False,
         css_classes=["picture-tabs"],
-        stylesheets=[PROJECTOR_CSS, NARROW_TABS],
+        stylesheets=[PROJECTOR_CSS, NARROW_TABS, NARROW_GROW],
     )
 
     def show_fig7(event: param.parameterized.Event) -> None:

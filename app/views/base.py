@@ -190,12 +190,13 @@ def titled_plot(title: str, fig: figure, legend: pn.pane.HTML,
     if extras is not None:
         download, about = extras
         heading = [pn.Row(*heading, download, sizing_mode="stretch_width"), about]
+    legend.stylesheets = [*legend.stylesheets, NARROW_LEGEND]
     return pn.Column(
         *heading,
         pn.Row(pn.pane.Bokeh(fig, sizing_mode="stretch_both", min_height=220,
                              stylesheets=[NARROW_PLOT]),
                legend, sizing_mode="stretch_both", stylesheets=[NARROW_STACK]),
-        sizing_mode="stretch_both",
+        sizing_mode="stretch_both", stylesheets=[NARROW_GROW],
     )
 
 
@@ -203,9 +204,17 @@ def titled_plot(title: str, fig: figure, legend: pn.pane.HTML,
 #: readable height of its own instead of a share of the window's.
 NARROW = "(max-width: 980px)"
 NARROW_STACK = (f"@media {NARROW} {{ :host {{ flex-direction: column !important; "
-                "height: auto !important; }} }}")
+                "height: auto !important; max-height: none !important; "
+                "flex: 0 0 auto !important; }} }}")
+#: On a narrow screen a titled plot is as tall as its plot and legend, so that what
+#: follows it starts below them instead of over them.
+NARROW_GROW = (f"@media {NARROW} {{ :host {{ height: auto !important; "
+               "max-height: none !important; flex: 0 0 auto !important; }} }}")
+#: A row's flex basis is a width; stacked into a column it would become a height.
+NARROW_LEGEND = (f"@media {NARROW} {{ :host {{ flex: 0 0 auto !important; "
+                 "height: auto !important; max-height: none !important; }} }}")
 NARROW_PLOT = (f"@media {NARROW} {{ :host {{ height: 340px !important; "
-               "width: 100% !important; }} }}")
+               "width: 100% !important; flex: 0 0 auto !important; }} }}")
 
 
 def extras(view: str, make_csv: Callable[[], str],

@@ -83,6 +83,39 @@ def test_on_a_phone_the_controls_and_plots_stack_into_one_column(browser, server
         page.context.close()
 
 
+#: Boxes, page coordinates, of the base-pressure tab's figure, legend and fit text.
+BASE_TAB = """() => {
+  const find = (root, test) => {
+    for (const el of root.querySelectorAll('*')) {
+      if (test(el)) return el;
+      if (el.shadowRoot) { const f = find(el.shadowRoot, test); if (f) return f; }
+    }
+    return null;
+  };
+  const fit = find(document, (el) => el.classList && el.classList.contains('fit-text'));
+  const tab = fit.getRootNode().host;  // the tab's column, which holds all three
+  const box = (el) => { const b = el.getBoundingClientRect();
+                        return [b.left, b.top + scrollY, b.width, b.height]; };
+  const figure = find(tab.shadowRoot, (el) => el.classList && el.classList.contains('bk-Figure'));
+  const legend = find(tab.shadowRoot, (el) => el.classList && el.classList.contains('legend'));
+  return {figure: box(figure), legend: box(legend), fit: box(fit)};
+}"""
+
+
+@pytest.mark.browser
+def test_on_a_phone_the_base_pressure_plot_its_legend_and_fit_text_do_not_overlap(
+        browser, server):
+    page = opened(browser, server, PHONE, is_mobile=True, has_touch=True)
+    try:
+        boxes = page.evaluate(BASE_TAB)
+    finally:
+        page.context.close()
+    figure, legend, fit = boxes["figure"], boxes["legend"], boxes["fit"]
+    assert figure[3] >= 200  # the plot keeps a readable height
+    assert legend[1] >= figure[1] + figure[3] - 1  # the legend under the plot
+    assert fit[1] >= legend[1] + legend[3] - 1  # the fit text under the legend
+
+
 @pytest.mark.browser
 @pytest.mark.parametrize("query", ["?eps=30&layers=20000", "?eps=80&m=abc&layers=5000000"])
 def test_a_bad_link_opens_a_picture_and_a_note(browser, server, query):
