@@ -85,3 +85,26 @@ def test_sticky_ranges_hold_still_for_small_changes_and_forget_the_past():
     assert fresh.range.end == sticky.range.end == 800.0
     sticky.fit(-20.0, 100.0)
     assert sticky.range.start < -20.0 and 100.0 <= sticky.range.end < 1500.0
+
+
+def test_a_tall_column_shows_a_window_of_its_top_and_the_whole_column_beside_it(explorer):
+    assert explorer.request("layers", 1000)
+    forcemap = explorer.views.forcemap
+    window, whole = forcemap.figure.y_range, forcemap.overview.y_range
+    column = whole.end - whole.start
+    assert window.end == whole.end  # the top of the column
+    assert window.end - window.start < 0.1 * column  # a window, not the column
+    packing = explorer.solution.contacts.packing
+    assert whole.start <= packing.bottom * 1e3 and whole.end >= packing.top * 1e3
+    assert forcemap.overview.visible
+    # The overview's box drives the map's window.
+    (tool,) = [t for t in forcemap.overview.tools if type(t).__name__ == "RangeTool"]
+    assert tool.y_range is window
+
+
+def test_a_short_column_is_drawn_whole_without_an_overview(explorer):
+    assert explorer.request("layers", 60)
+    forcemap = explorer.views.forcemap
+    assert (forcemap.figure.y_range.start, forcemap.figure.y_range.end) == (
+        forcemap.overview.y_range.start, forcemap.overview.y_range.end)
+    assert not forcemap.overview.visible

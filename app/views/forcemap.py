@@ -3,6 +3,10 @@
 Positions go out as float32 in mm, forces as float32 in N. A new friction angle
 re-sends the force columns, never the positions: those are re-sent only when the
 packing's key changes.
+
+A tall column drawn whole would be a sliver a few pixels wide: the map then shows a
+window of its top, and a narrow overview beside it holds the whole column, with a box
+the user drags to move the window.
 """
 
 from __future__ import annotations
@@ -11,8 +15,16 @@ from collections.abc import Callable
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, HoverTool, LinearColorMapper
+from bokeh.models import (
+    ColumnDataSource,
+    CustomJS,
+    HoverTool,
+    LinearColorMapper,
+    Range1d,
+    RangeTool,
+)
 from bokeh.palettes import Inferno256
+from bokeh.plotting import figure
 
 from ..export import contact_forces_csv
 from ..solution import ContactForces, Packing, Solution
@@ -42,6 +54,25 @@ TENSION_WIDTH = 2.5  # px
 NARROW_MAP = f"@media {NARROW} {{ :host {{ width: 100% !important; height: 640px !important; }} }}"
 NARROW_WIDTH = f"@media {NARROW} {{ :host {{ width: 100% !important; }} }}"
 WALL_WIDTH, LOAD_WIDTH = 5.0, 3.0  # px
+#: The main map shows a window of the column this many times as high as it is wide: a
+#: tall column drawn whole would be a sliver a few pixels wide. The overview beside it
+#: holds the whole column, and the box on it, which the user drags, marks the window.
+WINDOW_ASPECT = 2.2
+#: A column up to this much taller than the window is drawn whole, without an overview
+#: (60 layers of 10 grains still read well whole).
+WHOLE_UP_TO = 2.5
+#: The map's x range follows its y range and its size on screen, so that a grain stays
+#: round (one mm is as many pixels across as up), centred on the overview's x range,
+#: which is the column's width.
+KEEP_ASPECT = """
+const w = fig.inner_width, h = fig.inner_height;
+if (!(w > 0 && h > 0)) return;
+const span = (y.end - y.start) * w / h, centre = 0.5 * (col.start + col.end);
+const start = centre - 0.5 * span, end = centre + 0.5 * span;
+if (Math.abs(x.start - start) > 1e-9 * span || Math.abs(x.end - end) > 1e-9 * span)
+  x.setv({start: start, end: end});
+"""
+OVERVIEW_WIDTH = 80  # px
 
 
 def line_widths(fn: np.ndarray) -> np.ndarray:
@@ -94,8 +125,11 @@ class ForceMap:
         self._scene: dict | None = None
         self._panel: pn.Column | None = None
 
-        fig = styled_figure("force-map", "x (mm)", "height (mm)", match_aspect=True,
-                            aspect_scale=1.0, min_width=260)
+        # Fixed ranges, set from the packing: the window (y) is what the overview's box
+        # moves, and a range tool needs a Range1d.
+        fig = styled_figure("force-map", "x (mm)", "height (mm)", min_width=260,
+                            x_range=Range1d(0.0, 1.0, name="force-map-x"),
+                            y_range=Range1d(0.0, 1.0, name="force-map-y"))
         fig.grid.visible = False
         fig.segment("x0", "y0", "x1", "y1", source=self.frame, line_color="color",
                     line_width="width")
@@ -125,6 +159,40 @@ class ForceMap:
                       formatters={"@load": "printf"}),
         )
         self.figure = fig
+        self.overview = self._overview(mapper)
+        keep = CustomJS(args=dict(fig=fig, x=fig.x_range, y=fig.y_range,
+                                  col=self.overview.x_range), code=KEEP_ASPECT)
+        fig.js_on_change("inner_width", keep)
+        fig.js_on_change("inner_height", keep)
+        fig.y_range.js_on_change("start", keep)
+        fig.y_range.js_on_change("end", keep)
+        fig.js_on_event("reset", keep)
+        self._overview_pane = pn.pane.Bokeh(self.overview, sizing_mode="stretch_height",
+                                            width=OVERVIEW_WIDTH, visible=False)
+
+    def _overview(self, mapper: LinearColorMapper) -> figure:
+        """The whole column, narrow, beside the map, with the map's window as a box.
+
+        It draws from the map's own sources, so that it costs the browser no data."""
+        over = figure(name="force-overview", width=OVERVIEW_WIDTH, sizing_mode="stretch_height",
+                      toolbar_location=None, tools="", min_border_left=4,
+                      min_border_right=4, x_range=Range1d(0.0, 1.0, name="overview-x"),
+                      y_range=Range1d(0.0, 1.0, name="overview-y"), visible=False)
+        over.axis.visible = False
+        over.grid.visible = False
+        over.segment("x0", "y0", "x1", "y1", source=self.frame, line_color="color",
+                     line_width=1.5)
+        self._over_image = over.image("image", "x", "y", "dw", "dh", source=self.image,
+                                      color_mapper=self.image_mapper, visible=False)
+        self._over_segments = over.segment(
+            "x0", "y0", "x1", "y1", source=self.contacts, line_width=1.0,
+            line_color={"field": "fn", "transform": mapper})
+        window = RangeTool(y_range=self.figure.y_range)
+        window.overlay.fill_color = "#0072b2"
+        window.overlay.fill_alpha = 0.15
+        window.overlay.line_color = "#0072b2"
+        over.add_tools(window)
+        return over
 
     def __panel__(self) -> pn.Column:
         if self._panel is None:
@@ -132,8 +200,9 @@ class ForceMap:
             self._panel = pn.Column(
                 pn.Row(pn.pane.HTML(self.title, margin=(4, 10, 0, 10)), download),
                 about,
-                pn.pane.Bokeh(self.figure, sizing_mode="stretch_height", width=420,
-                              stylesheets=[NARROW_WIDTH]),
+                pn.Row(pn.pane.Bokeh(self.figure, sizing_mode="stretch_both"),
+                       self._overview_pane,
+                       sizing_mode="stretch_height", width=420, stylesheets=[NARROW_WIDTH]),
                 pn.pane.HTML(self.legend, margin=(0, 10)),
                 sizing_mode="stretch_height", width=420, min_height=560,
                 stylesheets=[NARROW_MAP],
@@ -194,8 +263,28 @@ class ForceMap:
         self.grains.data = dict(x=f32(packing.x * MM), y=f32(packing.y * MM),
                                 r=f32(packing.r * MM),
                                 fill=np.where(packing.base, BASE_FILL, GRAIN_FILL))
-        self._segments.visible = self.mode == "segments"
-        self._image.visible = self.mode == "image"
+        self._segments.visible = self._over_segments.visible = self.mode == "segments"
+        self._image.visible = self._over_image.visible = self.mode == "image"
+        self._frame_window(packing)
+
+    def _frame_window(self, packing: Packing) -> None:
+        """The map's ranges: the whole width, and the top of the column as high as
+        :data:`WINDOW_ASPECT` widths; the overview's: the whole column."""
+        width = packing.width * MM
+        pad = 0.06 * width
+        x0, x1 = -pad, width + pad
+        bottom = packing.bottom * MM - pad
+        top = (packing.top + 3.0 * packing.r_m) * MM + pad  # the load arrows above
+        window = WINDOW_ASPECT * (x1 - x0)
+        whole = top - bottom <= WHOLE_UP_TO * window
+        start = bottom if whole else top - window
+        for rng, lo, hi in ((self.figure.x_range, x0, x1), (self.figure.y_range, start, top),
+                            (self.overview.x_range, x0, x1),
+                            (self.overview.y_range, bottom, top)):
+            if (rng.start, rng.end) != (lo, hi):
+                rng.update(start=lo, end=hi, reset_start=lo, reset_end=hi)
+        # A column drawn whole needs no overview: the map gets its width.
+        self.overview.visible = self._overview_pane.visible = not whole
 
     def _draw_loads(self, part: ContactForces) -> None:
         packing = part.packing

@@ -116,6 +116,33 @@ def test_on_a_phone_the_base_pressure_plot_its_legend_and_fit_text_do_not_overla
     assert fit[1] >= legend[1] + legend[3] - 1  # the fit text under the legend
 
 
+#: The width on screen, px, of the column in the force map's window.
+MAP_COLUMN_PX = """() => {
+  const doc = Bokeh.documents[0];
+  const x = doc.get_model_by_name('force-map-x'), col = doc.get_model_by_name('overview-x');
+  const width = doc.get_model_by_name('force-map').inner_width;
+  return (col.end - col.start) * width / (x.end - x.start);
+}"""
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("viewport", [LAPTOP, PHONE])
+def test_the_fig4_force_map_shows_a_readable_window_of_its_tall_column(browser, server,
+                                                                        viewport):
+    page = opened(browser, server, viewport)
+    try:
+        before = page.evaluate(f"() => {STATUS}.redraw[0]")
+        page.locator(".preset-fig4 button").click()
+        page.wait_for_function(f"(b) => {STATUS}.redraw[0] > b", arg=before)
+        page.wait_for_timeout(300)  # the map's x range follows its new window
+        assert page.evaluate(MAP_COLUMN_PX) >= 100
+        overview = page.evaluate(
+            "() => Bokeh.documents[0].get_model_by_name('force-overview').inner_height")
+        assert overview >= 200  # the whole column beside it
+    finally:
+        page.context.close()
+
+
 @pytest.mark.browser
 @pytest.mark.parametrize("query", ["?eps=30&layers=20000", "?eps=80&m=abc&layers=5000000"])
 def test_a_bad_link_opens_a_picture_and_a_note(browser, server, query):
