@@ -125,6 +125,17 @@ MAP_COLUMN_PX = """() => {
 }"""
 
 
+MAP_Y = "Bokeh.documents[0].get_model_by_name('force-map-y')"
+#: The overview's plotting frame on the screen, px: its left, top, width and height.
+OVERVIEW_BOX = """() => {
+  const model = Bokeh.documents[0].get_model_by_name('force-overview');
+  const view = Object.values(Bokeh.index)[0].owner.get_one(model);
+  view.el.scrollIntoView({block: 'center'});  // on a phone the map is further down
+  const canvas = view.canvas_view.el.getBoundingClientRect(), frame = view.frame.bbox;
+  return [canvas.left + frame.left, canvas.top + frame.top, frame.width, frame.height];
+}"""
+
+
 @pytest.mark.browser
 @pytest.mark.parametrize("viewport", [LAPTOP, PHONE])
 def test_the_fig4_force_map_shows_a_readable_window_of_its_tall_column(browser, server,
@@ -139,6 +150,15 @@ def test_the_fig4_force_map_shows_a_readable_window_of_its_tall_column(browser, 
         overview = page.evaluate(
             "() => Bokeh.documents[0].get_model_by_name('force-overview').inner_height")
         assert overview >= 200  # the whole column beside it
+        # Dragging the box on the overview down the column moves the map's window down.
+        box = page.evaluate(OVERVIEW_BOX)
+        top = page.evaluate(f"() => {MAP_Y}.end")
+        x, y = box[0] + box[2] / 2, box[1] + 4
+        page.mouse.move(x, y)
+        page.mouse.down()
+        page.mouse.move(x, y + 0.3 * box[3], steps=8)
+        page.mouse.up()
+        page.wait_for_function(f"(t) => {MAP_Y}.end < t - 1", arg=top)
     finally:
         page.context.close()
 
