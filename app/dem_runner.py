@@ -12,7 +12,7 @@ results do (``background.py``).
 A newer request supersedes an older one: the older one's cancel flag is set, its worker
 stops at its next fill (``simulate``'s progress callback raises) or before it starts if
 still queued, and whatever it still sends is dropped. Finished runs are kept in a cache
-shared by the room, keyed by the column's parameters and the protocol (``solve.dem_key``),
+shared by the room, keyed by the column's parameters and the protocol (``grains.dem_key``),
 seeded with the presets' runs shipped with granpack, so a class sees those at once.
 """
 
@@ -29,7 +29,7 @@ from typing import Any
 
 from granpack.dem import DemRun
 
-from . import solve
+from . import grains, solve
 
 #: Finished runs kept for the room: a run of 2000 discs holds under 1 MB.
 CACHE_SIZE = 64
@@ -54,9 +54,9 @@ def shared_pool() -> tuple[ProcessPoolExecutor, SyncManager]:
             context = multiprocessing.get_context("spawn")
             # Both processes end with the server, even one stopped by a signal.
             _manager = SyncManager(ctx=context)
-            _manager.start(initializer=solve.dem_worker_init)
+            _manager.start(initializer=grains.dem_worker_init)
             _pool = ProcessPoolExecutor(1, mp_context=context,
-                                        initializer=solve.dem_worker_init)
+                                        initializer=grains.dem_worker_init)
         return _pool, _manager
 
 
@@ -80,13 +80,13 @@ def shutdown() -> None:
 
 
 def cached(key: tuple) -> DemRun | None:
-    """The room's run of ``key`` (``solve.dem_key``), a shipped one included, or None."""
+    """The room's run of ``key`` (``grains.dem_key``), a shipped one included, or None."""
     with _lock:
         run = _cache.get(key)
         if run is not None:
             _cache.move_to_end(key)
             return run
-    return solve.reference_runs().get(key)
+    return grains.reference_runs().get(key)
 
 
 def remember(key: tuple, run: DemRun) -> None:
@@ -131,7 +131,7 @@ class DemRunner:
         ``on_error`` with what the model refused. Returns the request's generation.
         """
         generation = self.cancel()
-        key = solve.dem_key(values, protocol)
+        key = grains.dem_key(values, protocol)
         run = cached(key)
         if run is not None:
             self._deliver(generation, lambda: on_result(run))
@@ -139,7 +139,7 @@ class DemRunner:
         self.runs += 1
         if self._schedule is None:
             try:
-                run = solve.run_dem(values, protocol, on_progress)
+                run = grains.run_dem(values, protocol, on_progress)
             except (TypeError, ValueError) as exc:
                 on_error(exc)
                 return generation
@@ -154,7 +154,7 @@ class DemRunner:
             _live.add(cancelled)
         # The worker imports granpack only: the run stops at its next fill once
         # ``cancelled`` is set, and sends each fraction of fills done to ``progress``.
-        future = pool.submit(solve.dem_worker, solve.column_of(values), protocol, cancelled,
+        future = pool.submit(grains.dem_worker, solve.column_of(values), protocol, cancelled,
                              progress)
         threading.Thread(target=self._watch, name="granpack-dem-watch", daemon=True,
                          args=(generation, key, future, progress, on_progress, on_result,
@@ -204,8 +204,8 @@ class DemRunner:
             if self.current(generation):
                 self._deliver(generation, lambda f=fraction: on_progress(f))
         try:
-            run = solve.dem_from_bytes(future.result())
-        except solve.DemInterrupted:
+            run = grains.dem_from_bytes(future.result())
+        except grains.DemInterrupted:
             return
         except (TypeError, ValueError) as exc:  # the model's refusals
             self._deliver(generation, lambda e=exc: on_error(e))

@@ -20,7 +20,7 @@ import param
 
 from granpack.dem import DemRun
 
-from . import solve
+from . import grains, solve
 from .background import JobRunner
 from .dem_runner import DemRunner
 from .scene import EnsembleSettings, Scene, check_ensemble, fmt, load_presets
@@ -261,7 +261,7 @@ class Explorer(param.Parameterized):
             self.dem_running = False
             self._show_dem()
             return
-        reason = solve.dem_refusal(self.good)
+        reason = grains.dem_refusal(self.good)
         if reason is not None:
             self.dem_runner.cancel()
             self.dem_running = False
@@ -300,7 +300,7 @@ class Explorer(param.Parameterized):
             dem = None
             contacts = replace(contacts, shared_max=None)
         else:
-            dem = solve.dem_curve(run, solution)
+            dem = grains.dem_curve(run, solution)
             contacts = replace(contacts, shared_max=dem.contacts.f_max)
         distribution = solve.distribution_of(contacts.forces,
                                              None if dem is None else dem.contacts)
@@ -317,14 +317,14 @@ class Explorer(param.Parameterized):
             self.message = "Fit: run the real grains (DEM) first."
             return False
         dem = self.solution.dem
-        source = f"the DEM ({solve.PROTOCOL_WORDS[dem.protocol]})"
+        source = f"the DEM ({grains.PROTOCOL_WORDS[dem.protocol]})"
         return self._fit(run.fills, run.base_load, source, loaded=False)
 
     def fit_file(self, text: str, name: str) -> bool:
         """Fit the network to a curve file's text; a malformed file leaves all as it was
         and says, in granpack's words, which line and column is wrong."""
         try:
-            fills, load = solve.read_curve(text, self.good)
+            fills, load = grains.read_curve(text, self.good)
         except (TypeError, ValueError) as exc:
             self.message = f"Refused {name}: {exc}. The picture is as it was."
             return False
@@ -337,7 +337,7 @@ class Explorer(param.Parameterized):
     def _fit(self, fills: object, load: object, source: str, loaded: bool) -> bool:
         vary = ("phi", "eps") if self.settings.fit_eps else ("phi",)
         try:
-            fit = solve.fit_curve(self.good, fills, load, source, vary, loaded)
+            fit = grains.fit_curve(self.good, fills, load, source, vary, loaded)
         except (TypeError, ValueError) as exc:  # ModelLimitError is a ValueError
             self.message = f"Fit refused: {exc}. The picture is as it was."
             return False

@@ -22,6 +22,7 @@ from . import serving
 from .about import gloss, help_line
 from .dem_runner import DemRunner
 from .explorer import Explorer
+from .links import scene_from_query
 from .panel_workarounds import (
     Live,
     LiveButtons,
@@ -30,7 +31,7 @@ from .panel_workarounds import (
     LiveIntSlider,
     install_patch_guard,
 )
-from .scene import SOLIDS, WALL_TYPES, EnsembleSettings, Scene, scene_from_query
+from .scene import SOLIDS, WALL_TYPES, EnsembleSettings, Scene
 from .solve import Solver, refusal
 from .views import Views
 

@@ -1,11 +1,12 @@
-"""From a scene to a :class:`~app.solution.Solution`: the explorer's one caller of granpack.
+"""From a scene to a :class:`~app.solution.Solution`: where the explorer calls granpack.
 
 :meth:`Solver.solve` builds the column, solves its force network and asks granpack for
 the other fidelity levels (the 2-D mean field, Janssen's slab, the 3-D saturation lines
 of Fig. 7); :meth:`Solver.ensemble` gives the ensemble of K packings as a job that a
 worker runs a chunk at a time (``background.py``). Nothing is computed here that
 granpack computes: this module only picks the inputs, keeps the last results, and
-converts newtons on the base to pascals by ``Column2D.base_area``.
+converts newtons on the base to pascals by ``Column2D.base_area``. What lies beyond one
+scene (the DEM, the fits) is asked of granpack by ``grains.py``.
 
 Caches, one entry each (a column can be large): the last column, its packing as the
 force map draws it, and its solved network; a new load magnitude reuses the network,
@@ -16,17 +17,15 @@ from __future__ import annotations
 
 import functools
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 from urllib.parse import urlencode
 
 import numpy as np
 
 import granpack
-from granpack import Column2D, MeanField3D, ModelLimitError, Network2D, data, demstore
+from granpack import Column2D, MeanField3D, ModelLimitError, Network2D, data
 from granpack.constants import STANDARD_GRAVITY
-from granpack.curvefile import read_curve_csv
-from granpack.dem import KINDS, DemRun, simulate
 from granpack.distribution import exponential_tail, q_model
 from granpack.ensemble import merge
 from granpack.loads import top_distribution, top_load
@@ -39,12 +38,10 @@ from .solution import (
     BaseCurves,
     ContactForces,
     DemContacts,
-    DemCurve,
     Distribution,
     EnsembleCurve,
     Experiment,
     Fig7Fits,
-    FitCurve,
     Packing,
     SiloCurves,
     Solution,
@@ -319,85 +316,12 @@ def ensemble_job(column: Column2D, K: int, load: str,
                             int(whole.valid_count.min()))
 
 
-# -- real grains (DEM), P(f) and fits: what the explorer asks of granpack beyond a solve ---
+# -- P(f) and Fig. 7's fits: parts of every solution ---------------------------------
 
-#: Discs of a DEM the explorer runs for a served room, at most (granpack takes 5000). A
-#: run's cost grows faster than its discs (every fill settles the whole pile): measured
-#: on 2 busy cores, the default 630-disc column takes 7.6 s, 1890 discs 141 s. 1000
-#: discs keep a run near 30 s, so the room's one DEM worker (``dem_runner``) is never
-#: held for minutes by one student.
-MAX_DEM_DISCS = 1000
 #: Where the reference curves of P(f) are drawn.
 DISTRIBUTION_F = np.linspace(0.0, 4.0, 161)
 #: The exponential tail's rate, Mueth, Jaeger and Nagel 1998.
 TAIL_BETA = 1.5
-PROTOCOL_WORDS = {"mobilised": "mobilised walls", "poured": "walls as poured"}
-
-
-def dem_refusal(values: Mapping[str, Any]) -> str | None:
-    """Why the explorer would not run the DEM of ``values``' column, or None."""
-    column = column_of(values)
-    discs = int(column.counts.sum())
-    if discs > MAX_DEM_DISCS:
-        return (f"the DEM runs columns of at most {MAX_DEM_DISCS:,} discs for a room (about "
-                f"30 s); this one holds {discs:,} (m = {column.m}, {column.layers} layers)")
-    return None
-
-
-def dem_key(values: Mapping[str, Any], protocol: str) -> tuple:
-    """What fixes the DEM of a scene: its column's parameters and the protocol."""
-    return demstore.key(column_of(values), protocol)
-
-
-def run_dem(values: Mapping[str, Any], protocol: str,
-            progress: Callable[[float], None] | None = None) -> DemRun:
-    """The DEM of the scene's column (no top load: the DEM pours grains only)."""
-    return simulate(column_of(values), protocol=protocol, progress=progress)
-
-
-#: What the DEM worker process runs: granpack's own function, so that the process
-#: can import it (``panel serve`` loads the app under a name no other process knows).
-dem_worker = demstore.run_to_bytes
-#: Raised in the worker when a run is superseded.
-DemInterrupted = demstore.Interrupted
-#: Started in each worker process: it ends with the server.
-dem_worker_init = demstore.worker_init
-
-
-def dem_from_bytes(data: bytes) -> DemRun:
-    """The run of :func:`dem_bytes`."""
-    return demstore.loads(data)
-
-
-@functools.cache
-def reference_runs() -> dict[tuple, DemRun]:
-    """The presets' DEM runs shipped with granpack, by :func:`dem_key`."""
-    runs = (demstore.load_reference(name) for name in demstore.reference_names())
-    return {demstore.run_key(run): run for run in runs}
-
-
-def dem_curve(run: DemRun, solution: Solution) -> DemCurve:
-    """The DEM run as the views show it, with how far the model lies from it."""
-    c = run.contacts
-    kinds = np.asarray(KINDS)[np.asarray(c["kind"], dtype=np.int64)]
-    contacts = DemContacts(
-        x0=c["x0"], y0=c["y0"], x1=c["x1"], y1=c["y1"], normal=c["normal"], kind=kinds,
-        disc_x=run.discs["x"], disc_y=run.discs["y"], disc_r=run.discs["radius"],
-        width=run.column.width, top=float(run.height[-1]),
-    )
-    fill = int(run.fills[-1])
-    # The model under the DEM's load (none), at the DEM's last fill.
-    model = granpack.base_curve(run.column, "none", 0.0).base_pressure[fill - 1]
-    ratio = model / run.pressure[-1] if run.pressure[-1] > 0.0 else np.inf
-    words = PROTOCOL_WORDS[run.protocol]
-    summary = (f"At {fill} layers the model's base load is {ratio:.2g} times the DEM's "
-               f"({words}")
-    summary += ", no top load)." if solution.scene.get("load", "none") != "none" else ")."
-    if not run.settled.all():
-        summary += f" {int((~run.settled).sum())} of {run.fills.size} fills did not settle."
-    return DemCurve(protocol=run.protocol, fills=run.fills, pressure=run.pressure,
-                    settled=run.settled, contacts=contacts, seconds=run.seconds,
-                    summary=summary)
 
 
 def distribution_of(forces: np.ndarray, dem: DemContacts | None) -> Distribution | None:
@@ -430,43 +354,6 @@ class _Contacts:
 
     def __init__(self, contacts: Mapping[str, np.ndarray]) -> None:
         self.contacts = contacts
-
-
-def read_curve(text: str, values: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-    """A curve file's points as (fills, base load N) on the scene's column; raises
-    granpack's ValueError naming the line and column of what is wrong."""
-    return read_curve_csv(text).fills_and_load(column_of(values))
-
-
-def fit_curve(values: Mapping[str, Any], fills: np.ndarray, base_load: np.ndarray,
-              source: str, vary: tuple[str, ...] = ("phi",),
-              loaded: bool = False) -> FitCurve:
-    """The network of the scene's column fitted to (fills, base load N): phi, or phi and
-    eps. ``loaded``: the points carry the scene's top load (a file), else none (the DEM)."""
-    column = column_of(values)
-    load = values["load"] if loaded else "none"
-    top = top_load_of(column, values) if loaded else 0.0
-    fit = granpack.fit_network(fills, base_load, column, vary=vary, load=load, top_load=top)
-    area = column.base_area
-    curve = granpack.base_curve(fit.model, load, top).base_pressure
-    names = {"phi": "φ", "eps": "ε"}
-    parts = []
-    for name, value in fit.params.items():
-        err = f" ± {fit.stderr[name]:.2g}" if fit.stderr is not None else ""
-        parts.append(f"{names[name]} = {value:.1f}{err}°")
-    text = (f"Fitted to {source}: {', '.join(parts)} (the scene's {names['phi']} = "
-            f"{values['phi']:g}°, {names['eps']} = {values['eps']:g}°), rms "
-            f"{fit.rms / area:,.0f} Pa.")
-    if fit.at_bound:
-        text += (f" {', '.join(names[n] for n in fit.at_bound)} ended on the edge of the "
-                 f"search, next to a limit of the model: the points lie past its reach.")
-    elif not fit.determined:
-        text += " The data fix only a combination of the angles, not each one."
-    return FitCurve(source=source, layers=np.asarray(fit.x, dtype=float),
-                    data=np.asarray(fit.data) / area,
-                    model_layers=np.arange(1, curve.size + 1), model=curve,
-                    params=dict(fit.params), stderr=None if fit.stderr is None
-                    else dict(fit.stderr), rms=fit.rms / area, text=text)
 
 
 #: The paper's example friction, degrees, with which it draws Fig. 7.

@@ -1,7 +1,7 @@
 """Regenerate the DEM runs shipped for the explorer's presets (granpack/datasets/dem/).
 
 For every preset of ``app/presets.yml`` whose column lies within the explorer's DEM cap
-(``app.solve.MAX_DEM_DISCS``), one run per protocol, named after the first preset with
+(``app.grains.MAX_DEM_DISCS``), one run per protocol, named after the first preset with
 that column (fig3b and fig3c share fig3a's column: the DEM carries no top load). Run
 from the repository root: ``python scripts/make_dem_reference.py``.
 """
@@ -15,8 +15,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from app.grains import dem_key, dem_refusal, run_dem  # noqa: E402
 from app.scene import Scene, load_presets  # noqa: E402
-from app.solve import dem_key, dem_refusal, run_dem  # noqa: E402
 from granpack import demstore  # noqa: E402
 from granpack.dem import PROTOCOLS  # noqa: E402
 

@@ -7,7 +7,7 @@ import threading
 import numpy as np
 import pytest
 
-from app import dem_runner, solve
+from app import dem_runner, grains
 from app.explorer import Explorer
 from app.scene import Scene
 from app.views.overlay import stop_note
@@ -89,14 +89,14 @@ def test_a_cancelled_request_delivers_nothing(worker):
 
 
 def test_the_cache_is_keyed_by_column_and_protocol():
-    a, b = solve.dem_key(values(), "mobilised"), solve.dem_key(values(), "poured")
+    a, b = grains.dem_key(values(), "mobilised"), grains.dem_key(values(), "poured")
     assert a != b
-    assert solve.dem_key(values(load="point", magnitude=5.0), "mobilised") == a
-    assert solve.dem_key(values(phi=21.0), "mobilised") != a
+    assert grains.dem_key(values(load="point", magnitude=5.0), "mobilised") == a
+    assert grains.dem_key(values(phi=21.0), "mobilised") != a
 
 
 def test_the_presets_ship_their_runs(explorer):
-    runs = solve.reference_runs()
+    runs = grains.reference_runs()
     assert runs, "granpack/datasets/dem holds the presets' runs"
     explorer.request("dem", True)
     explorer.dem_runner.runs = 0

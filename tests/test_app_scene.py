@@ -8,6 +8,7 @@ import pytest
 
 import granpack
 from app.explorer import Explorer
+from app.links import scene_from_query
 from app.scene import (
     MAX_DRAWN_CONTACTS,
     MAX_ENSEMBLE_ENTRIES,
@@ -19,7 +20,6 @@ from app.scene import (
     EnsembleSettings,
     Scene,
     load_presets,
-    scene_from_query,
 )
 from app.solve import refusal
 from granpack import ensemble, geometry, loads

@@ -175,10 +175,11 @@ def _granpack_uses(path: Path) -> list[str]:
 
 
 def test_only_solve_calls_granpack():
-    """Elsewhere the app reads granpack's constants and names its result types, no more."""
+    """solve.py (one scene) and grains.py (the DEM, fits and P(f) beyond it) call
+    granpack; elsewhere the app reads its constants and names its result types, no more."""
     types = {"SaturationView", "DemRun"}
     for path in sorted(APP.rglob("*.py")):
-        if path.name == "solve.py":
+        if path.name in ("solve.py", "grains.py"):
             continue
         for use in _granpack_uses(path):
             constant = use.rpartition(".")[2].isupper()
