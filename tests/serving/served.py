@@ -283,8 +283,11 @@ class Client:
         async def drain() -> None:
             while await self.socket.read_message() is not None:
                 pass
-        await asyncio.wait_for(drain(), timeout)
-        return self.socket.close_code
+        try:
+            await asyncio.wait_for(drain(), timeout)
+            return self.socket.close_code
+        finally:
+            self.socket.close()  # and its stream, or its socket is left to the collector
 
     def close(self) -> None:
         self.socket.close()

@@ -58,8 +58,14 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
 def run(coroutine):
     """Run a client's coroutine on an event loop of its own, in a thread of its own: the
     browser tests' Playwright holds a loop in this one."""
+    async def closing():
+        try:
+            return await coroutine
+        finally:  # the loop's HTTP client, and the sockets it keeps
+            AsyncHTTPClient().close()
+
     with ThreadPoolExecutor(1) as pool:
-        return pool.submit(asyncio.run, coroutine).result()
+        return pool.submit(asyncio.run, closing()).result()
 
 
 async def pinger(server: Server, stop: asyncio.Event, every: float = 0.05) -> list[float]:
@@ -71,8 +77,10 @@ async def pinger(server: Server, stop: asyncio.Event, every: float = 0.05) -> li
         await asyncio.sleep(every)
     times = []
     try:
-        while not stop.is_set():
+        while True:  # at least one, however short the attack
             times.append(await client.ping())
+            if stop.is_set():
+                break
             await asyncio.sleep(every)
     finally:
         client.close()
@@ -341,6 +349,7 @@ def test_a_page_for_another_host_or_site_is_refused(server):
             with urllib.request.urlopen(request, timeout=30) as response:
                 return response.status
         except urllib.error.HTTPError as exc:
+            exc.close()  # it holds the response, and its socket
             return exc.code
 
     server.wait_until_idle()
@@ -357,6 +366,7 @@ def test_the_components_route_imports_nothing(server):
     url = f"http://127.0.0.1:{server.port}/components/this/x/__css__/a.css"
     with pytest.raises(urllib.error.HTTPError) as refused:
         urllib.request.urlopen(url, timeout=30)
+    refused.value.close()
     assert refused.value.code == 404
     assert "Beautiful is better than ugly" not in server.log()
 
