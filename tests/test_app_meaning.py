@@ -16,8 +16,9 @@ from bokeh.models import HoverTool
 
 import granpack
 from app import about
+from app.controls import CONTROLS
 from app.explorer import Explorer
-from app.page import CONTROLS, build_page
+from app.page import build_page
 from app.scene import EPS_SLIDER_END, PHI_SLIDER_END, R_RATIO_SLIDER_START, Scene
 from app.solve import Solver, refusal
 from app.views.basecurve import HYDROSTATIC, NETWORK, SATURATION

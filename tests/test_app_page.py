@@ -7,7 +7,8 @@ import pytest
 from bokeh.document import Document
 from bokeh.models import Slider
 
-from app.page import CONTROLS, build_page, control_of, parts
+from app.controls import CONTROLS, control_of, parts
+from app.page import build_page
 from app.scene import EnsembleSettings, Scene
 
 

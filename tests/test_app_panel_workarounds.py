@@ -24,7 +24,7 @@ from bokeh.server.session import ServerSession
 from panel.io.state import set_curdoc
 
 from app import panel_workarounds as pw
-from app.page import parts
+from app.controls import parts
 
 
 class FakeDoc:
