@@ -41,10 +41,16 @@ K_ENSEMBLE = 200
 
 
 def column_for(m: int, quick: bool) -> Column2D:
-    """The paper's example (r_m = 7.5 mm, phi = eps = 15 degrees) with 5 % spread, as
-    deep as ``WIDTHS`` column widths (each layer rises 2 r_m sin 60 degrees)."""
+    """The paper's example (r_m = 7.5 mm, phi = eps = 15 degrees) with 5 % spread, at
+    least ``WIDTHS`` column widths deep: its smaller radii rise less than 2 r_m sin 60
+    degrees a layer, so layers are added until the drawn column is that tall."""
+    if quick:
+        return Column2D(m, 30, 15.0, 15.0, spread=0.05)
     layers = math.ceil(WIDTHS * 2 * (m + 1) / (2 * math.sin(math.radians(60.0))))
-    return Column2D(m, 30 if quick else layers, 15.0, 15.0, spread=0.05)
+    column = Column2D(m, layers, 15.0, 15.0, spread=0.05)
+    while column.height < WIDTHS * column.width:
+        column = dataclasses.replace(column, layers=column.layers + 2)
+    return column
 
 
 def widths(column: Column2D) -> float:
