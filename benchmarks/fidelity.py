@@ -504,7 +504,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         return 0
     text = markdown(info, all_rows, infos, target_rows, mem, digits, three_d, args.quick)
-    text += "\n".join(ladder.markdown(dem)) + "\n"
+    text += "\n" + "\n".join(ladder.markdown(dem)) + "\n"
     (ASSETS / "fidelity.md").write_text(text, encoding="utf-8")
     plot(all_rows, infos, ASSETS / "fidelity.png", info)
     print(f"\nwrote {ASSETS / 'fidelity.md'} and {ASSETS / 'fidelity.png'}")
