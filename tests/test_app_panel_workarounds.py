@@ -204,7 +204,9 @@ def test_bokeh_deserialises_a_typed_array_of_a_patch_and_the_guard_drops_it():
             message = await receiver.consume(frame)
         return message
 
-    message = asyncio.run(assemble())  # Bokeh assembles it, whatever it holds
+    # Bokeh assembles it, whatever it holds; on a loop and thread of its own, as above.
+    with ThreadPoolExecutor(1) as pool:
+        message = pool.submit(asyncio.run, assemble()).result()
     assert message.content["events"][0]["new"]["type"] == "ndarray"
     patch = guards.read_patch(json.loads(content), doc)
     assert patch.events == [] and patch.dropped
