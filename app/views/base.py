@@ -190,7 +190,7 @@ def titled_plot(title: str, fig: figure, legend: pn.pane.HTML,
     if extras is not None:
         download, about = extras
         heading = [pn.Row(*heading, download, sizing_mode="stretch_width"), about]
-    legend.stylesheets = [*legend.stylesheets, NARROW_LEGEND]
+    legend.stylesheets = [*legend.stylesheets, BOXED_LEGEND, NARROW_LEGEND]
     return pn.Column(
         *heading,
         pn.Row(pn.pane.Bokeh(fig, sizing_mode="stretch_both", min_height=220,
@@ -210,6 +210,9 @@ NARROW_STACK = (f"@media {NARROW} {{ :host {{ flex-direction: column !important;
 #: follows it starts below them instead of over them.
 NARROW_GROW = (f"@media {NARROW} {{ :host {{ height: auto !important; "
                "max-height: none !important; flex: 0 0 auto !important; }} }}")
+#: Beside the plot a long legend scrolls within the plot's height instead of running
+#: over what lies below it.
+BOXED_LEGEND = ":host { overflow-y: auto; }"
 #: A row's flex basis is a width; stacked into a column it would become a height.
 NARROW_LEGEND = (f"@media {NARROW} {{ :host {{ flex: 0 0 auto !important; "
                  "height: auto !important; max-height: none !important; }} }}")
