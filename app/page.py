@@ -100,6 +100,19 @@ def widget_label(explorer: Explorer, name: str) -> str:
     return type(explorer.owner(name)).param[name].label
 
 
+def _linked_control(explorer: Explorer, widgets: dict[str, pn.widgets.Widget],
+                    name: str) -> pn.viewable.Viewable:
+    """The control of ``name``, linked both ways and kept in ``widgets``; a button group
+    gets its label above it (Panel draws none)."""
+    widgets[name] = widget = control(explorer.owner(name), name)
+    link(explorer, widget, name)
+    if name not in CHOICES:
+        return widget
+    label = pn.pane.HTML(f"<b>{html.escape(widget_label(explorer, name))}</b>",
+                         styles={"font-size": "16px"}, margin=(6, 10, 0, 10))
+    return pn.Column(label, widget, sizing_mode="stretch_width")
+
+
 def _sidebar(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) -> pn.Column:
     items: list[pn.viewable.Viewable] = []
     position: dict[str, int] = {}  # where each control's item starts
@@ -107,14 +120,7 @@ def _sidebar(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) -> pn.Co
         if name in SILO_CONTROLS:
             continue
         position[name] = len(items)
-        widgets[name] = widget = control(explorer.owner(name), name)
-        link(explorer, widget, name)
-        if name in CHOICES:
-            label = pn.pane.HTML(f"<b>{html.escape(widget_label(explorer, name))}</b>",
-                                 styles={"font-size": "16px"}, margin=(6, 10, 0, 10))
-            items.append(pn.Column(label, widget, sizing_mode="stretch_width"))
-        else:
-            items.append(widget)
+        items.append(_linked_control(explorer, widgets, name))
         helped = help_line(name)
         if helped is not None:  # what the control changes, and when it matters
             items.append(helped)
@@ -218,14 +224,7 @@ def _silo_controls(explorer: Explorer, widgets: dict[str, pn.widgets.Widget]) ->
     """The silo's controls, beside its plot."""
     items: list[pn.viewable.Viewable] = []
     for name in SILO_CONTROLS:
-        widgets[name] = widget = control(explorer.owner(name), name)
-        link(explorer, widget, name)
-        if name in CHOICES:
-            label = pn.pane.HTML(f"<b>{html.escape(widget_label(explorer, name))}</b>",
-                                 styles={"font-size": "16px"}, margin=(6, 10, 0, 10))
-            items.append(pn.Column(label, widget, sizing_mode="stretch_width"))
-        else:
-            items.append(widget)
+        items.append(_linked_control(explorer, widgets, name))
     note = pn.pane.HTML("<div class='help' style='font-size:13px;color:#555'>The grains' "
                         "diameter and ε are the column's, on the left.</div>",
                         margin=(4, 12), sizing_mode="stretch_width")
