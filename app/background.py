@@ -51,7 +51,42 @@ class _InlineExecutor(Executor):
         fn(*args, **kwargs)
 
 
-class JobRunner:
+class Superseding:
+    """Requests of one session where the newest supersedes the older: each request gets a
+    generation, and a result arrives on the document thread only while its generation
+    is still the newest.
+
+    ``schedule`` runs a callback on the session's document thread; None runs it at once
+    in the calling thread (no server, e.g. in tests).
+    """
+
+    def __init__(self, schedule: Schedule | None = None) -> None:
+        self._schedule = schedule
+        self._lock = threading.Lock()
+        #: Requests so far; a job only goes on while its generation is the newest.
+        self.generation = 0
+
+    def cancel(self) -> int:
+        """Supersede whatever is running; returns the new generation."""
+        with self._lock:
+            self.generation += 1
+            self._superseded()
+            return self.generation
+
+    def _superseded(self) -> None:
+        """What else to stop when a request is superseded (under the lock)."""
+
+    def current(self, generation: int) -> bool:
+        return generation == self.generation
+
+    def _deliver(self, generation: int, callback: Callable[[], None]) -> None:
+        def arrive() -> None:
+            if self.current(generation):  # dropped if superseded on the way
+                callback()
+        (self._schedule or _inline)(arrive)
+
+
+class JobRunner(Superseding):
     """Runs one session's jobs a step at a time; a newer request supersedes older ones.
 
     Parameters
@@ -65,13 +100,10 @@ class JobRunner:
 
     def __init__(self, schedule: Schedule | None = None,
                  executor: Executor | None = None) -> None:
-        self._schedule = schedule or _inline
+        super().__init__(schedule)
         if executor is None:
             executor = shared_executor() if schedule is not None else _InlineExecutor()
         self._executor = executor
-        self._lock = threading.Lock()
-        #: Requests so far; a job only goes on while its generation is the newest.
-        self.generation = 0
         #: Steps run, over all requests (a superseded job's later steps never run).
         self.steps = 0
 
@@ -87,21 +119,6 @@ class JobRunner:
         generation = self.cancel()
         self._executor.submit(self._run, generation, job, on_result, on_error)
         return generation
-
-    def cancel(self) -> int:
-        """Supersede whatever is running; returns the new generation."""
-        with self._lock:
-            self.generation += 1
-            return self.generation
-
-    def current(self, generation: int) -> bool:
-        return generation == self.generation
-
-    def _deliver(self, generation: int, callback: Callable[[], None]) -> None:
-        def arrive() -> None:
-            if self.current(generation):  # dropped if superseded on the way
-                callback()
-        self._schedule(arrive)
 
     def _run(self, generation: int, job: Iterator[T | None], on_result: Callable[[T], None],
              on_error: Callable[[Exception], None]) -> None:

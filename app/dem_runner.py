@@ -30,13 +30,13 @@ from typing import Any
 from granpack.dem import DemRun
 
 from . import grains, solve
+from .background import Schedule, Superseding
 
 #: Finished runs kept for the room: a run of 2000 discs holds under 1 MB.
 CACHE_SIZE = 64
 #: Seconds between two looks of the watcher at a run's progress.
 POLL = 0.1
 
-Schedule = Callable[[Callable[[], None]], None]
 
 _lock = threading.Lock()
 _pool: ProcessPoolExecutor | None = None
@@ -102,11 +102,7 @@ def clear_cache() -> None:
         _cache.clear()
 
 
-def _inline(callback: Callable[[], None]) -> None:
-    callback()
-
-
-class DemRunner:
+class DemRunner(Superseding):
     """One session's DEM requests; a newer one supersedes the older.
 
     ``schedule`` runs a callback on the session's document thread; None runs the DEM at
@@ -114,9 +110,7 @@ class DemRunner:
     """
 
     def __init__(self, schedule: Schedule | None = None) -> None:
-        self._schedule = schedule
-        self._lock = threading.Lock()
-        self.generation = 0
+        super().__init__(schedule)
         self._cancelled: Any = None
         #: Runs started (a cached answer starts none).
         self.runs = 0
@@ -161,26 +155,14 @@ class DemRunner:
                                on_error, cancelled)).start()
         return generation
 
-    def cancel(self) -> int:
-        """Supersede whatever is running or queued; returns the new generation."""
-        with self._lock:
-            self.generation += 1
-            if self._cancelled is not None:
-                try:
-                    self._cancelled.set()
-                except (OSError, EOFError):  # the manager is gone: nothing left to stop
-                    pass
-                self._cancelled = None
-            return self.generation
-
-    def current(self, generation: int) -> bool:
-        return generation == self.generation
-
-    def _deliver(self, generation: int, callback: Callable[[], None]) -> None:
-        def arrive() -> None:
-            if self.current(generation):  # dropped if superseded on the way
-                callback()
-        (self._schedule or _inline)(arrive)
+    def _superseded(self) -> None:
+        """Stop the running or queued DEM at its next fill."""
+        if self._cancelled is not None:
+            try:
+                self._cancelled.set()
+            except (OSError, EOFError):  # the manager is gone: nothing left to stop
+                pass
+            self._cancelled = None
 
     def _watch(self, generation: int, key: tuple, future: Future, progress: Any,
                on_progress: Callable[[float], None], on_result: Callable[[DemRun], None],
