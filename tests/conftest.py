@@ -17,7 +17,10 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu",
 
 @pytest.fixture(scope="session")
 def browser() -> Iterator:
-    from playwright.sync_api import sync_playwright  # only for the tests that need it
+    from playwright.sync_api import expect, sync_playwright  # only for the tests that need it
+
+    # Assertions that wait share the pages' patience on a busy 2-core machine, not 5 s.
+    expect.set_options(timeout=60_000)
 
     chromium = shutil.which("chromium")
     assert chromium, "Debian's chromium is needed (scripts/test installs it)"

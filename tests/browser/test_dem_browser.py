@@ -5,6 +5,7 @@ kept."""
 from __future__ import annotations
 
 import pytest
+from playwright.sync_api import expect
 
 # A ColumnDataSource's columns as plain arrays (the browser keeps typed arrays).
 DATA = """(name) => {
@@ -58,7 +59,7 @@ def test_a_curve_file_is_fitted_and_a_broken_one_refused_keeping_the_fit(open_pa
     upload.set_input_files(files=[{"name": "broken.csv", "mimeType": "text/csv",
                                    "buffer": BROKEN}])
     notice = page.locator(".notice-refused")
-    notice.wait_for()
+    expect(notice).to_contain_text("broken.csv", use_inner_text=True)
     text = notice.inner_text()
     assert "broken.csv" in text and "line 3" in text and "base_load_N" in text
     # Nothing of the broken file is kept: the old fit stays on screen.

@@ -130,7 +130,7 @@ def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page, 
     box.fill("40")
     box.press("Enter")
     notice = page.locator(".notice-refused")
-    notice.wait_for()
+    expect(notice).to_contain_text("Refused eps = 40", use_inner_text=True)
     text = notice.inner_text()
     assert text.startswith("Refused eps = 40")
     assert "theta + eps must stay below 90 degrees" in text
@@ -148,7 +148,10 @@ def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page, 
 @pytest.mark.browser
 def test_a_link_out_of_range_opens_the_nearest_valid_scene_with_a_message(open_page):
     page = open_page("?eps=40&m=0&layers=30")
-    text = page.locator(".notice-refused").inner_text()
+    notice = page.locator(".notice-refused")
+    # The sidebar may be laid out a moment after the first picture: wait for the note.
+    expect(notice).to_contain_text("m lies outside", use_inner_text=True)
+    text = notice.inner_text()
     assert "m lies outside [1, 1000]; took 1" in text  # a link's own text is never shown
     assert "theta + eps must stay below 90 degrees" in text
     page.wait_for_function("() => window.location.search.includes('m=1&')")

@@ -10,7 +10,7 @@ from urllib.parse import parse_qs, urlparse
 
 import numpy as np
 import pytest
-from playwright.sync_api import Browser, Page
+from playwright.sync_api import Browser, Page, expect
 
 STATUS = "Bokeh.documents[0].get_model_by_name('status').data"
 DRAWN = f"() => window.Bokeh && Bokeh.documents.length > 0 && {STATUS}.redraw[0] > 0"
@@ -168,8 +168,9 @@ def test_the_fig4_force_map_shows_a_readable_window_of_its_tall_column(browser, 
 def test_a_bad_link_opens_a_picture_and_a_note(browser, server, query):
     page = opened(browser, server, LAPTOP, query)
     try:
-        note = page.locator(".notice-refused").inner_text()
-        assert "link" in note
+        # The sidebar may be laid out a moment after the first picture: wait for the note.
+        expect(page.locator(".notice-refused")).to_contain_text(
+            "link", use_inner_text=True, timeout=WAIT_MS)
         drawn = page.evaluate("""() => {
             const get = (n) => Bokeh.documents[0].get_model_by_name(n).data;
             return get('contacts').x0.length + get('force-image').image.length; }""")

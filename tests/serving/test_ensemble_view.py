@@ -175,6 +175,23 @@ def test_a_refusal_of_the_model_midway_is_named_and_the_band_cleared():
     assert len(explorer.views.basecurve.band.data["x"]) == 0
 
 
+#: True while the status says the ensemble runs and its progress bar is on screen.
+RUNNING_WITH_BAR = f"""() => {{
+  const find = (root) => {{
+    const hit = root.querySelector("progress.ensemble-progress");
+    if (hit) return hit;
+    for (const el of root.querySelectorAll("*")) {{
+      if (el.shadowRoot) {{ const f = find(el.shadowRoot); if (f) return f; }}
+    }}
+    return null;
+  }};
+  const bar = find(document);
+  const shown = bar !== null && bar.getBoundingClientRect().height > 0
+                && getComputedStyle(bar).visibility !== "hidden";
+  return shown && /ensemble \\d+ of 500 packings \\(\\d+ %\\)/.test({STATUS[6:]});
+}}"""
+
+
 @pytest.mark.browser
 def test_a_large_ensemble_shows_progress_and_a_new_scene_supersedes_it(server, browser):
     # 500 packings of a 20 x 4000 column: three chunks of about a second each.
@@ -186,9 +203,9 @@ def test_a_large_ensemble_shows_progress_and_a_new_scene_supersedes_it(server, b
         page.locator(".control-m .noUi-handle").first.wait_for()
         page.evaluate(SEND, [page.evaluate(FIND, ["packings", "Slider"]), "value", 500])
         page.locator(".control-ensemble input").check()
-        page.wait_for_function(f"() => /ensemble \\d+ of 500 packings \\(\\d+ %\\)/"
-                               f".test({STATUS[6:]})", timeout=120_000)
-        page.locator("progress.ensemble-progress").wait_for(state="visible", timeout=60_000)
+        # The status and the bar are read in one frame: a fast machine may finish the
+        # remaining chunks between two separate looks.
+        page.wait_for_function(RUNNING_WITH_BAR, timeout=120_000, polling=100)
         page.evaluate(SEND, [page.evaluate(FIND, ["m", "Slider"]), "value", 21])
         wait_for_scene(page, m="21")
         page.wait_for_function(f"() => ({STATUS[6:]}).includes('ensemble of 500 packings')",
