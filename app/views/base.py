@@ -7,7 +7,8 @@ float32, long arrays as binary, short ones as JSON lists.
 Every redraw repaints each figure whole, and in Bokeh 3.9 each renderer of a figure
 costs a style recalculation of the page on every paint. So each figure holds few
 renderers (one multi-line for all curves of a plot, one scatter for all points), and
-what never changes -- titles, legends, the colour scale -- is static HTML beside it.
+what never changes -- titles, legends, the colour scale -- is static HTML beside it
+(:mod:`.legend`); a view's PNG export draws them back on (:mod:`.picture`).
 """
 
 from __future__ import annotations
@@ -23,11 +24,10 @@ from bokeh.models import ColumnDataSource, Range1d
 from bokeh.plotting import figure
 
 from ..solution import Solution
+from .picture import Picture
 
 #: Colours of the series in the line plots (colour-blind safe, Okabe-Ito).
 BLUE, ORANGE, GREEN, GREY = "#0072b2", "#e69f00", "#009e73", "#555555"
-#: Bokeh's named dashes, and the same as SVG dash arrays for the HTML legends.
-DASHES = {"solid": "", "dashed": "6", "dotted": "2 4", "dashdot": "6 4 2 4"}
 MM = 1e3  # m -> mm, for axes a class reads
 #: Shorter arrays go to the browser as JSON lists: Bokeh sends each numpy array as two
 #: websocket frames of its own, which costs more than the numbers of a short one.
@@ -48,7 +48,7 @@ def styled_figure(name: str, x_label: str, y_label: str, **kwargs: Any) -> figur
     """A figure styled to read from the back of a room; its title is HTML beside it."""
     fig = figure(toolbar_location="above", sizing_mode="stretch_both", name=name,
                  x_axis_label=x_label, y_axis_label=y_label,
-                 tools="pan,wheel_zoom,box_zoom,reset,save", **kwargs)
+                 tools="pan,wheel_zoom,box_zoom,reset", **kwargs)
     for axis in (*fig.xaxis, *fig.yaxis):
         axis.axis_label_text_font_size = "16px"
         axis.axis_label_text_font_style = "normal"
@@ -134,43 +134,7 @@ class StickyRange:
             self.range.update(start=start, end=end, reset_start=start, reset_end=end)
 
 
-# -- static HTML: titles and legends ---------------------------------------------------------
-
-def svg(body: str, width: int = 34) -> str:
-    """An inline SVG swatch 14 px high."""
-    return (f'<svg width="{width}" height="14" viewBox="0 0 {width} 14" '
-            f'style="vertical-align:middle">{body}</svg>')
-
-
-def line_swatch(color: str, width: float = 3.0, dash: str = "solid") -> str:
-    """A short line as drawn in the plots, for an HTML legend."""
-    return svg(f'<line x1="2" y1="7" x2="32" y2="7" stroke="{color}" stroke-width="{width}" '
-               f'stroke-dasharray="{DASHES[dash]}"/>')
-
-
-def marker_swatch(marker: str, color: str, fill: str | None = None) -> str:
-    """A marker as drawn in the plots (circle, square, triangle, diamond, inverted_triangle)."""
-    fill = color if fill is None else fill
-    shapes = {
-        "circle": '<circle cx="9" cy="7" r="5"/>',
-        "square": '<rect x="4" y="2" width="10" height="10"/>',
-        "triangle": '<path d="M9 1 L15 12 L3 12 Z"/>',
-        "diamond": '<path d="M9 0 L16 7 L9 14 L2 7 Z"/>',
-        "inverted_triangle": '<path d="M3 2 L15 2 L9 13 Z"/>',
-    }
-    return svg(f'<g fill="{fill}" stroke="{color}" stroke-width="2">{shapes[marker]}</g>', 18)
-
-
-def legend_html(rows: Sequence[tuple[Sequence[str], str]], note: str = "") -> str:
-    """Legend rows of (swatches, label), large enough to read on a projector."""
-    items = "".join(
-        f'<div style="margin:3px 0;padding-left:2.2em;text-indent:-2.2em">{"".join(sw)} '
-        f'<span style="vertical-align:middle">{html.escape(label)}</span></div>'
-        for sw, label in rows
-    )
-    top = f'<div style="color:#555;margin-bottom:4px">{html.escape(note)}</div>' if note else ""
-    return f'<div class="legend" style="font-size:15px;line-height:1.25">{top}{items}</div>'
-
+# -- static HTML: titles ---------------------------------------------------------------
 
 def title_html(text: str) -> str:
     """A plot's title, as HTML above its figure."""
@@ -180,16 +144,22 @@ def title_html(text: str) -> str:
 
 def titled_plot(title: str, fig: figure, legend: pn.pane.HTML,
                 extras: tuple[pn.viewable.Viewable, pn.viewable.Viewable] | None = None,
-                ) -> pn.Column:
-    """A line plot on the page: its title above (with ``extras``, its download button
-    and its about text), the figure and its legend side by side; on a narrow screen
-    the legend goes under the figure."""
+                picture: Picture | None = None) -> pn.Column:
+    """A line plot on the page: its title above (with ``extras``, its CSV download and
+    its about text; with ``picture``, its PNG export), the figure and its legend side by
+    side; on a narrow screen the legend goes under the figure."""
     fig.min_height = fig.min_height or 240  # readable where the screen is small
     heading: list[pn.viewable.Viewable] = [pn.pane.HTML(title, margin=(4, 10, 0, 10),
                                                         sizing_mode="stretch_width")]
+    buttons = [picture] if picture is not None else []
     if extras is not None:
         download, about = extras
-        heading = [pn.Row(*heading, download, sizing_mode="stretch_width"), about]
+        heading = [pn.Row(*heading, download, *buttons, sizing_mode="stretch_width"), about]
+    elif buttons:
+        heading = [pn.Row(*heading, *buttons, sizing_mode="stretch_width")]
+    # The legend starts level with the plot's frame, under its toolbar: by a padding,
+    # not a margin, which would push its box below the plot's and over what follows.
+    legend.margin = (0, 6)
     legend.stylesheets = [*legend.stylesheets, BOXED_LEGEND, NARROW_LEGEND]
     return pn.Column(
         *heading,
@@ -212,7 +182,7 @@ NARROW_GROW = (f"@media {NARROW} {{ :host {{ height: auto !important; "
                "max-height: none !important; flex: 0 0 auto !important; }} }}")
 #: Beside the plot a long legend scrolls within the plot's height instead of running
 #: over what lies below it.
-BOXED_LEGEND = ":host { overflow-y: auto; }"
+BOXED_LEGEND = ":host { overflow-y: auto; padding-top: 30px; box-sizing: border-box; }"
 #: A row's flex basis is a width; stacked into a column it would become a height.
 NARROW_LEGEND = (f"@media {NARROW} {{ :host {{ flex: 0 0 auto !important; "
                  "height: auto !important; max-height: none !important; }} }}")
@@ -227,6 +197,6 @@ def extras(view: str, make_csv: Callable[[], str],
 
     download = pn.widgets.FileDownload(
         callback=lambda: io.StringIO(make_csv()), filename=filename, label="CSV",
-        color="light", width=70, height=30, margin=(4, 4), css_classes=[f"csv-{view}"],
+        color="light", width=58, height=30, margin=(4, 4), css_classes=[f"csv-{view}"],
         description="Download the numbers of this picture as a CSV file")
     return download, about(view)

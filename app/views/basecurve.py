@@ -17,14 +17,13 @@ from .base import (
     extras,
     f32,
     ints,
-    legend_html,
-    line_swatch,
     styled_figure,
-    svg,
     title_html,
     titled_plot,
     update_source,
 )
+from .legend import Box, Legend, Line
+from .picture import Picture
 
 #: The ensemble (fidelity level 4): its mean curve and its 5-95 % band.
 ENSEMBLE_COLOR, BAND_ALPHA = "#cc79a7", 0.3
@@ -50,14 +49,13 @@ class BaseCurvePlot:
     """Base pressure against the number of layers: the network, the 2-D mean field,
     Janssen's slab, the saturation level, compared curves and the ensemble's band."""
 
-    title = title_html("Base pressure against column height (Fig. 4, 5)")
-    legend = legend_html(
-        [([line_swatch(c, w, d)], label) for label, (c, w, d) in CURVE_STYLES.items()]
-        + [([line_swatch(COMPARE_COLORS[1], 2), line_swatch(COMPARE_COLORS[3], 2)],
+    TITLE = "Base pressure against column height (Fig. 4, 5)"
+    title = title_html(TITLE)
+    legend = Legend.of(
+        [([Line(c, w, d)], label) for label, (c, w, d) in CURVE_STYLES.items()]
+        + [([Line(COMPARE_COLORS[1], 2), Line(COMPARE_COLORS[3], 2)],
             "compared curves, labelled"),
-           ([line_swatch(ENSEMBLE_COLOR, 3, "dashed"),
-             svg(f'<rect x="2" y="2" width="30" height="10" fill="{ENSEMBLE_COLOR}" '
-                 f'fill-opacity="{BAND_ALPHA}"/>')],
+           ([Line(ENSEMBLE_COLOR, 3, "dashed"), Box(ENSEMBLE_COLOR, BAND_ALPHA, False)],
             "ensemble of K packings, when on: mean and 5-95 % band")]
     )
 
@@ -92,6 +90,7 @@ class BaseCurvePlot:
             ("force network", "@network{0,0} Pa"), ("mean field", "@meanfield{0,0} Pa"),
             ("Janssen", "@janssen{0,0} Pa"), ("no friction", "@hydrostatic{0,0} Pa")]))
         self.figure = fig
+        self.picture = Picture(fig, self.TITLE, "base-pressure.png", "basecurve", self.legend)
         self._curves: BaseCurves | None = None
         self._low, self._high = 0.0, 1.0  # the curves' own extent, Pa
         self._scene: dict | None = None
@@ -102,8 +101,9 @@ class BaseCurvePlot:
     def __panel__(self) -> pn.Column:
         if self._panel is None:
             self._panel = titled_plot(self.title, self.figure,
-                                      pn.pane.HTML(self.legend, width=290, margin=(30, 6)),
-                                      extras("basecurve", self.csv, "base-pressure.csv"))
+                                      pn.pane.HTML(self.legend.html(), width=290),
+                                      extras("basecurve", self.csv, "base-pressure.csv"),
+                                      self.picture)
         return self._panel
 
     def csv(self) -> str:
@@ -189,7 +189,9 @@ class BaseCurvePlot:
         end = float(last + max(1, last // 50))
         self.x.set(0.0, end)
         if depth.size:  # depth in metres beside layers (the tooltip has each one's)
-            label = f"column height (layers of ≈ {1e3 * float(depth[-1]) / last:.2g} mm)"
+            # Two lines: one would be cut at the plot's edge on a laptop.
+            label = (f"column height (layers)\n"
+                     f"one layer ≈ {1e3 * float(depth[-1]) / last:.2g} mm")
             if self.figure.xaxis[0].axis_label != label:
                 self.figure.xaxis[0].axis_label = label
         # The hydrostatic line grows without bound: it sets no axis of its own, so the

@@ -16,7 +16,17 @@ from bokeh.models import ColumnDataSource, HoverTool, LinearColorMapper
 
 from ..solution import DemCurve, Solution
 from .base import MM, f32, styled_figure, title_html, update_source
-from .forcemap import FORCE_PALETTE, GRAIN_FILL, GRAIN_LINE, WALL_COLOR, WALL_WIDTH, line_widths
+from .forcemap import (
+    FORCE_PALETTE,
+    FORCE_SCALE,
+    GRAIN_FILL,
+    GRAIN_LINE,
+    WALL_COLOR,
+    WALL_WIDTH,
+    line_widths,
+)
+from .legend import Legend
+from .picture import Picture
 
 WAITING = ("Switch on “Real grains (DEM)” to pour this column as discs and see its "
            "contact forces here, on the same colour scale as the model's.")
@@ -26,7 +36,8 @@ class DemMap:
     """The DEM's discs and contact forces at its last fill, and one line on how far the
     model lies from it."""
 
-    title = title_html("Real grains (2-D DEM)")
+    TITLE = "Real grains (2-D DEM)"
+    title = title_html(TITLE)
 
     def __init__(self) -> None:
         self.discs = ColumnDataSource(dict(x=[], y=[], r=[]), name="dem-discs")
@@ -47,10 +58,22 @@ class DemMap:
                                 tooltips=[("force", "@force{%.4g} N"), ("", "@kind")],
                                 formatters={"@force": "printf"}))
         self.figure = fig
+        self.picture = Picture(fig, self.TITLE, "dem-contact-forces.png", "dem",
+                               self._legend(WAITING))
         self.summary = pn.pane.HTML(self._summary_html(WAITING), margin=(0, 10),
                                     sizing_mode="stretch_width", css_classes=["dem-summary"])
         self._shown: tuple | None = None
         self._panel: pn.Column | None = None
+
+    @staticmethod
+    def _legend(summary: str) -> Legend:
+        """The exported picture's legend: the model's colour scale and the summary."""
+        return Legend.of([([FORCE_SCALE], "f / f_max of the model's map: width and colour")],
+                         summary)
+
+    def _show_summary(self, text: str) -> None:
+        self.summary.object = self._summary_html(text)
+        self.picture.show(self._legend(text))
 
     @staticmethod
     def _summary_html(text: str) -> str:
@@ -60,7 +83,8 @@ class DemMap:
     def __panel__(self) -> pn.Column:
         if self._panel is None:
             self._panel = pn.Column(
-                pn.pane.HTML(self.title, margin=(4, 10, 0, 10)), self.summary,
+                pn.Row(pn.pane.HTML(self.title, margin=(4, 10, 0, 10)), self.picture),
+                self.summary,
                 pn.pane.Bokeh(self.figure, sizing_mode="stretch_both"),
                 sizing_mode="stretch_both", min_width=220,
             )
@@ -83,7 +107,7 @@ class DemMap:
         update_source(self.contacts, x0=[], y0=[], x1=[], y1=[], force=[], fn=[], lw=[],
                       kind=[])
         update_source(self.walls, x0=[], y0=[], x1=[], y1=[])
-        self.summary.object = self._summary_html(WAITING)
+        self._show_summary(WAITING)
 
     def _draw(self, dem: DemCurve, f_max: float) -> None:
         c = dem.contacts
@@ -97,5 +121,4 @@ class DemMap:
         w = c.width * MM
         update_source(self.walls, x0=[0.0, w, 0.0], y0=[0.0, 0.0, 0.0], x1=[0.0, w, w],
                       y1=[top, top, 0.0])
-        self.summary.object = self._summary_html(
-            f"{dem.summary} The run took {dem.seconds:.0f} s.")
+        self._show_summary(f"{dem.summary} The run took {dem.seconds:.0f} s.")

@@ -15,14 +15,13 @@ from .base import (
     GREY,
     ORANGE,
     f32,
-    legend_html,
-    line_swatch,
     styled_figure,
-    svg,
     title_html,
     titled_plot,
     update_source,
 )
+from .legend import Box, Legend, Line
+from .picture import Picture
 
 DEM_COLOR = "#d55e00"
 #: What no slider changes, in plain words (granpack's measured figures).
@@ -33,21 +32,17 @@ Q_MODEL = "q-model 4 f e^(−2f) (Coppersmith et al. 1996)"
 TAIL = "exponential tail 1.5 e^(−1.5f) (Mueth, Jaeger, Nagel 1998)"
 
 
-def _box(color: str) -> str:
-    return svg(f'<rect x="2" y="2" width="30" height="10" fill="{color}" fill-opacity="0.45" '
-               f'stroke="{color}"/>')
-
-
 class DistributionPlot:
     """Histograms of f = F / <F> of the model (deepest half of the column) and of the
     DEM, and the two reference densities."""
 
-    title = title_html("Force distribution P(f), f = force / its mean at that depth")
-    legend = legend_html([
-        ([_box(BLUE)], "force network (this scene)"),
-        ([_box(DEM_COLOR)], "real grains (DEM), when run"),
-        ([line_swatch(ORANGE, 3, "dashed")], Q_MODEL),
-        ([line_swatch(GREY, 3, "dotted")], TAIL),
+    TITLE = "Force distribution P(f), f = force / its mean at that depth"
+    title = title_html(TITLE)
+    legend = Legend.of([
+        ([Box(BLUE)], "force network (this scene)"),
+        ([Box(DEM_COLOR)], "real grains (DEM), when run"),
+        ([Line(ORANGE, 3, "dashed")], Q_MODEL),
+        ([Line(GREY, 3, "dotted")], TAIL),
     ])
 
     def __init__(self) -> None:
@@ -62,6 +57,8 @@ class DistributionPlot:
         fig.multi_line("xs", "ys", source=self.references, line_color="color", line_width=3,
                        line_dash="dash")
         self.figure = fig
+        self.picture = Picture(fig, self.TITLE, "force-distribution.png", "distribution",
+                               self.legend)
         self.note = pn.pane.HTML("", margin=(0, 10), sizing_mode="stretch_width",
                                  css_classes=["distribution-note"])
         self._shown: Distribution | None = None
@@ -71,7 +68,8 @@ class DistributionPlot:
         if self._panel is None:
             self._panel = pn.Column(
                 titled_plot(self.title, self.figure,
-                            pn.pane.HTML(self.legend, width=290, margin=(30, 6))),
+                            pn.pane.HTML(self.legend.html(), width=290),
+                            picture=self.picture),
                 self.note, sizing_mode="stretch_both")
         return self._panel
 

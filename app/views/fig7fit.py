@@ -12,7 +12,8 @@ import panel as pn
 from bokeh.models import ColumnDataSource
 
 from ..solution import Fig7Fits, Solution
-from .base import MM, f32, line_swatch, update_source
+from .base import MM, f32, update_source
+from .legend import Legend, Line
 from .saturation import COLORS, SaturationPlot
 
 #: The fitted lines: Li 2010's 3 mm in its colour, Liu 2009's in its own.
@@ -27,6 +28,7 @@ class Fig7Fit:
                                       name="fig7-fits")
         plot.figure.multi_line("xs", "ys", source=self.lines, line_color="color",
                                line_width=3, line_dash="dotted")
+        self.picture = plot.picture  # its lines are on that figure, so in its PNG too
         self.pane = pn.pane.HTML("", sizing_mode="stretch_width", margin=(0, 10),
                                  css_classes=["fig7-fits"])
         self._shown: Fig7Fits | None = None
@@ -42,12 +44,17 @@ class Fig7Fit:
         if fits is None:
             update_source(self.lines, xs=[], ys=[], color=[], label=[])
             self.pane.object = ""
+            self.picture.show(Legend(), "fits")
             return
         colors = [FIT_COLORS[i % len(FIT_COLORS)] for i in range(len(fits.lines))]
         update_source(self.lines, xs=[f32(d * MM) for _, d, _ in fits.lines],
                       ys=[f32(p) for _, _, p in fits.lines], color=colors,
                       label=[label for label, _, _ in fits.lines])
-        swatches = " · ".join(f"{line_swatch(c, 3, 'dotted')} {html.escape(label)}"
-                              for c, (label, _, _) in zip(colors, fits.lines, strict=True))
+        lines = [Line(c, 3, "dotted") for c in colors]
+        swatches = " · ".join(f"{line.svg()} {html.escape(label)}"
+                              for line, (label, _, _) in zip(lines, fits.lines, strict=True))
+        self.picture.show(Legend.of([([line], label) for line, (label, _, _)
+                                     in zip(lines, fits.lines, strict=True)], fits.text),
+                          "fits")
         self.pane.object = (f'<div class="fig7-fits" style="font-size:15px;line-height:1.3">'
                             f'<div>{swatches}</div><div>{html.escape(fits.text)}</div></div>')

@@ -33,13 +33,12 @@ from .base import (
     NARROW,
     extras,
     f32,
-    legend_html,
-    line_swatch,
-    marker_swatch,
     styled_figure,
     title_html,
     update_source,
 )
+from .legend import Legend, Line, Marker, Scale
+from .picture import Picture
 
 #: Strong chains dark, weak ones pale: the paper's Fig. 3 draws strong chains black.
 FORCE_PALETTE = tuple(reversed(Inferno256[:232]))
@@ -82,17 +81,8 @@ def line_widths(fn: np.ndarray) -> np.ndarray:
     return np.where(fn < 0.0, np.maximum(width, TENSION_WIDTH), width)
 
 
-def _force_scale_html() -> str:
-    stops = ", ".join(FORCE_PALETTE[:: max(1, len(FORCE_PALETTE) // 12)] + FORCE_PALETTE[-1:])
-    bar = (f'<span style="display:inline-block;width:150px;height:12px;vertical-align:middle;'
-           f'background:linear-gradient(to right, {stops});border:1px solid #999"></span>')
-    return legend_html([
-        ([f'<span style="vertical-align:middle">0 </span>{bar}'
-          '<span style="vertical-align:middle"> 1</span>'],
-         "f / f_max: width and colour"),
-        ([line_swatch(TENSION_COLOR, 4)], "tension: the contact would open"),
-        ([marker_swatch("inverted_triangle", LOAD_COLOR)], "load on a top grain"),
-    ])
+#: The colour scale of the forces, shared by the model's map and the DEM's.
+FORCE_SCALE = Scale(FORCE_PALETTE)
 
 
 class ForceMap:
@@ -103,8 +93,13 @@ class ForceMap:
     ``part`` picks the :class:`ContactForces` of a Solution this map draws.
     """
 
-    title = title_html("Contact forces (Fig. 3)")
-    legend = _force_scale_html()
+    TITLE = "Contact forces (Fig. 3)"
+    title = title_html(TITLE)
+    legend = Legend.of([
+        ([FORCE_SCALE], "f / f_max: width and colour"),
+        ([Line(TENSION_COLOR, 4)], "tension: the contact would open"),
+        ([Marker("inverted_triangle", LOAD_COLOR)], "load on a top grain"),
+    ])
 
     def __init__(self, part: Callable[[Solution], ContactForces] = lambda s: s.contacts) -> None:
         self.part = part
@@ -159,6 +154,7 @@ class ForceMap:
                       formatters={"@load": "printf"}),
         )
         self.figure = fig
+        self.picture = Picture(fig, self.TITLE, "contact-forces.png", "forcemap", self.legend)
         self.overview = self._overview(mapper)
         keep = CustomJS(args=dict(fig=fig, x=fig.x_range, y=fig.y_range,
                                   col=self.overview.x_range), code=KEEP_ASPECT)
@@ -198,12 +194,12 @@ class ForceMap:
         if self._panel is None:
             download, about = extras("forcemap", self.csv, "contact-forces.csv")
             self._panel = pn.Column(
-                pn.Row(pn.pane.HTML(self.title, margin=(4, 10, 0, 10)), download),
+                pn.Row(pn.pane.HTML(self.title, margin=(4, 10, 0, 10)), download, self.picture),
                 about,
                 pn.Row(pn.pane.Bokeh(self.figure, sizing_mode="stretch_both"),
                        self._overview_pane,
                        sizing_mode="stretch_height", width=420, stylesheets=[NARROW_WIDTH]),
-                pn.pane.HTML(self.legend, margin=(0, 10)),
+                pn.pane.HTML(self.legend.html(), margin=(0, 10)),
                 sizing_mode="stretch_height", width=420, min_height=560,
                 stylesheets=[NARROW_MAP],
             )

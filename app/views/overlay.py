@@ -14,8 +14,9 @@ import panel as pn
 from bokeh.models import ColumnDataSource, HoverTool
 
 from ..solution import BaseCurves, DemCurve, EnsembleCurve, FitCurve, Solution
-from .base import _nice_ceiling, f32, ints, legend_html, line_swatch, marker_swatch, update_source
+from .base import _nice_ceiling, f32, ints, update_source
 from .basecurve import BaseCurvePlot
+from .legend import Legend, Line, Marker
 
 #: The network below its first tensile contact, where the model no longer holds.
 PAST_LIMIT = "force network past its first tensile contact"
@@ -36,16 +37,17 @@ def stop_note(valid: int | None, layers: int) -> str:
 class CurveOverlay:
     """The greyed network past its first tensile contact, the DEM's points, the fit."""
 
-    legend = legend_html([
-        ([line_swatch(PAST_COLOR, 3.5)], "network where the model no longer holds"),
-        ([marker_swatch("circle", DEM_COLOR)], "real grains (DEM)"),
-        ([marker_swatch("square", FIT_COLOR, "white"), line_swatch(FIT_COLOR, 3)],
+    legend = Legend.of([
+        ([Line(PAST_COLOR, 3.5)], "network where the model no longer holds"),
+        ([Marker("circle", DEM_COLOR)], "real grains (DEM)"),
+        ([Marker("square", FIT_COLOR, "white"), Line(FIT_COLOR, 3)],
          "fitted points and network"),
     ])
 
     def __init__(self, plot: BaseCurvePlot) -> None:
         self.plot = plot
         plot.legend = plot.legend + self.legend  # before the plot is first laid out
+        plot.picture.show(plot.legend)
         fig = plot.figure
         self.lines = ColumnDataSource(dict(xs=[], ys=[], label=[], color=[]),
                                       name="overlay-lines")

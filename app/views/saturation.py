@@ -26,14 +26,13 @@ from .base import (
     StickyRange,
     extras,
     f32,
-    legend_html,
-    line_swatch,
-    marker_swatch,
     styled_figure,
     title_html,
     titled_plot,
     update_source,
 )
+from .legend import Legend, Line, Marker
+from .picture import Picture
 
 COLORS = (BLUE, ORANGE, GREEN)
 
@@ -51,7 +50,8 @@ class SaturationPlot:
     """Eq. (19) for each grain size (dashed), Janssen's line, the current R / r_a as a
     marker on each, and the measured points with their fitted lines."""
 
-    title = title_html("Saturation pressure against container diameter (Fig. 7)")
+    TITLE = "Saturation pressure against container diameter (Fig. 7)"
+    title = title_html(TITLE)
 
     def __init__(self) -> None:
         self.model = ColumnDataSource(dict(xs=[], ys=[], label=[], color=[], dash=[]),
@@ -89,7 +89,9 @@ class SaturationPlot:
         self.note = Note()
         self.figure = fig
         self.legend = self._legend(())
-        self._legend_pane = pn.pane.HTML(self.legend, width=290, margin=(30, 6))
+        self._legend_pane = pn.pane.HTML(self.legend.html(), width=290)
+        self.picture = Picture(fig, self.TITLE, "saturation-fig7.png", "saturation",
+                               self.legend)
         self._data_top = 0.0
         self._no_lines = False
         self._scene: dict | None = None
@@ -100,7 +102,8 @@ class SaturationPlot:
     def __panel__(self) -> pn.Column:
         if self._panel is None:
             self._panel = titled_plot(self.title, self.figure, self._legend_pane,
-                                      extras("saturation", self.csv, "saturation-fig7.csv"))
+                                      extras("saturation", self.csv, "saturation-fig7.csv"),
+                                      self.picture)
         return self._panel
 
     def csv(self) -> str:
@@ -120,18 +123,18 @@ class SaturationPlot:
             self._show_model(solution.saturation)
 
     @staticmethod
-    def _legend(experiments: Sequence[Experiment]) -> str:
+    def _legend(experiments: Sequence[Experiment]) -> Legend:
         rows = []
         for i, exp in enumerate(experiments):
             color, marker = COLORS[i % len(COLORS)], MARKERS[i % len(MARKERS)]
-            swatches = [marker_swatch(marker, color), line_swatch(color, 2)]
+            swatches = [Marker(marker, color), Line(color, 2)]
             if i < len(COLORS) - 1:  # the model draws the two Li grain sizes
-                swatches.append(line_swatch(color, 3, "dashed"))
+                swatches.append(Line(color, 3, "dashed"))
             rows.append((swatches, f"{exp.label}: {exp.fit_label}"))
-        rows += [([line_swatch(GREY, 2, "dotted")], JANSSEN),
-                 ([marker_swatch("diamond", "black", BLUE)], "model at the current R / r_a"),
-                 ([marker_swatch("triangle", GREEN, "white")], "Liu 2009, reconstructed D")]
-        return legend_html(rows, "points: data · solid: fit · dashed: model (eq. 19)")
+        rows += [([Line(GREY, 2, "dotted")], JANSSEN),
+                 ([Marker("diamond", "black", BLUE)], "model at the current R / r_a"),
+                 ([Marker("triangle", GREEN, "white")], "Liu 2009, reconstructed D")]
+        return Legend.of(rows, "points: data · solid: fit · dashed: model (eq. 19)")
 
     def _show_experiments(self, experiments: Sequence[Experiment]) -> None:
         points: dict[str, list] = dict(d=[], p=[], marker=[], line=[], fill=[], label=[])
@@ -152,17 +155,23 @@ class SaturationPlot:
                       label=[f"{e.label}: {e.fit_label}" for e in experiments])
         self._data_top = max(points["p"], default=0.0)
         self.legend = self._legend(experiments)
+        self._show_legend()
+
+    def _show_legend(self) -> None:
+        """The legend with the note on the model's lines, on the page and in the PNG."""
         self._legend_pane.object = self._with_note()
+        note = "\n".join(n for n in (self.note.text, self.legend.note) if n)
+        self.picture.show(Legend(self.legend.rows, note))
 
     def _with_note(self) -> str:
         if not self.note.text:
-            return self.legend
+            return self.legend.html()
         # Amber when the model draws no line at all, so the empty plot is explained.
         style = ("background:#fff3cd;border:1px solid #d39e00;" if self._no_lines
                  else "background:#eef4fa;border:1px solid #b8d0e8;")
         return (f'<div class="saturation-note" style="{style}padding:4px 6px;'
                 f'border-radius:4px;margin-bottom:6px;font-size:14px">'
-                f'{html.escape(self.note.text)}</div>{self.legend}')
+                f'{html.escape(self.note.text)}</div>{self.legend.html()}')
 
     def _show_model(self, view: SaturationView) -> None:
         lines = view.lines
@@ -188,4 +197,4 @@ class SaturationPlot:
         no_lines = not lines
         if self.note.text != view.note or self._no_lines != no_lines:
             self.note.text, self._no_lines = view.note, no_lines
-            self._legend_pane.object = self._with_note()
+            self._show_legend()

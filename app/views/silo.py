@@ -19,13 +19,13 @@ from .base import (
     StickyRange,
     extras,
     f32,
-    legend_html,
-    line_swatch,
     styled_figure,
     title_html,
     titled_plot,
     update_source,
 )
+from .legend import Legend, Line
+from .picture import Picture
 
 KPA = 1e-3  # Pa -> kPa, as engineers read silo pressures
 MODEL = "model (3-D mean field, eq. 12-15)"
@@ -38,7 +38,8 @@ STYLES = {MODEL: (BLUE, 3.5, "solid"), EN: (GREEN, 3.0, "dashed"),
 class SiloPlot:
     """Vertical pressure against depth in a silo: the model and Janssen twice."""
 
-    title = title_html("Silo: vertical pressure against depth (EN 1991-4 solids)")
+    TITLE = "Silo: vertical pressure against depth (EN 1991-4 solids)"
+    title = title_html(TITLE)
 
     def __init__(self) -> None:
         self.source = ColumnDataSource(dict(depth=[], model=[], en=[], jaky=[]),
@@ -57,14 +58,16 @@ class SiloPlot:
             ("depth", "@depth{0.00} m"), ("model", "@model{0,0.0} kPa"),
             ("Janssen, EN 1991-4 K", "@en{0,0.0} kPa"), ("Janssen, Jaky K", "@jaky{0,0.0} kPa")]))
         self.figure = fig
-        self._legend = pn.pane.HTML(self._legend_html(None), width=290, margin=(30, 6))
+        legend = self._legend_of(None)
+        self._legend = pn.pane.HTML(legend.html(), width=290)
+        self.picture = Picture(fig, self.TITLE, "silo.png", "silo", legend)
         self._shown: SiloCurves | None = None
         self._panel: pn.Column | None = None
 
     def __panel__(self) -> pn.Column:
         if self._panel is None:
             self._panel = titled_plot(self.title, self.figure, self._legend,
-                                      extras("silo", self.csv, "silo.csv"))
+                                      extras("silo", self.csv, "silo.csv"), self.picture)
         return self._panel
 
     def csv(self) -> str:
@@ -72,10 +75,10 @@ class SiloPlot:
         return "" if self._shown is None else silo_csv(self._shown)
 
     @staticmethod
-    def _legend_html(silo: SiloCurves | None) -> str:
-        rows = [([line_swatch(*STYLES[label])], label) for label in (MODEL, EN, JAKY)]
+    def _legend_of(silo: SiloCurves | None) -> Legend:
+        rows = [([Line(*STYLES[label])], label) for label in (MODEL, EN, JAKY)]
         if silo is None:
-            return legend_html(rows)
+            return Legend.of(rows)
         i = silo.inputs
         note = (f"{i['solid']}, wall {i['wall']} ({WALL_NAMES[i['wall']]}): "
                 f"γ = {i['gamma_N_m3'] * KPA:.3g} kN/m³, μ = {i['mu_w']:.2f}, "
@@ -83,7 +86,7 @@ class SiloPlot:
                 f"{i['grain_diameter_m'] * 1e3:.3g} mm grains, ε = {i['eps_deg']:g}°. "
                 f"At the floor: model {silo.model[-1] * KPA:,.1f}, EN K "
                 f"{silo.janssen_en[-1] * KPA:,.1f}, Jaky K {silo.janssen_jaky[-1] * KPA:,.1f} kPa.")
-        return legend_html(rows, note)
+        return Legend.of(rows, note)
 
     def update(self, solution: Solution) -> None:
         """Draw the solution's silo, if it has one (only while the silo is shown)."""
@@ -97,4 +100,6 @@ class SiloPlot:
         self.x.fit(0.0, top * KPA)
         # Depth runs down from the top surface, as in the silo.
         self.y.set(float(silo.depth[-1]) * 1.02, 0.0)
-        self._legend.object = self._legend_html(silo)
+        legend = self._legend_of(silo)
+        self._legend.object = legend.html()
+        self.picture.show(legend)

@@ -3,6 +3,7 @@ its links always open a picture, its numbers can be taken away."""
 
 from __future__ import annotations
 
+import base64
 import csv
 import io
 from pathlib import Path
@@ -10,6 +11,7 @@ from urllib.parse import parse_qs, urlparse
 
 import numpy as np
 import pytest
+from PIL import Image
 from playwright.sync_api import Browser, Page, expect
 
 STATUS = "Bokeh.documents[0].get_model_by_name('status').data"
@@ -210,15 +212,94 @@ def test_the_csv_download_holds_the_curve_on_screen(browser, server):
     np.testing.assert_allclose(network, shown, rtol=1e-6)  # the browser holds float32
 
 
+#: The figure's own canvas, as Bokeh exports it, as a PNG data URL.
+CANVAS = """(name) => Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name(name))
+    .export("png").canvas.toDataURL("image/png")"""
+SAVE_TOOL = "Save the picture (PNG) with its title and legend"
+
+
+def rgb(image: bytes | Path) -> np.ndarray:
+    """An image's pixels as on a white page (a canvas leaves its margins transparent)."""
+    opened = Image.open(io.BytesIO(image) if isinstance(image, bytes) else image)
+    white = Image.new("RGBA", opened.size, "white")
+    return np.asarray(Image.alpha_composite(white, opened.convert("RGBA")).convert("RGB"),
+                      dtype=int)
+
+
+def count(pixels: np.ndarray, colour: str, tolerance: int = 0) -> int:
+    """Pixels within ``tolerance`` of ``colour`` on every channel."""
+    want = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)])
+    return int((np.abs(pixels - want).max(axis=-1) <= tolerance).sum())
+
+
+def embedded_at(picture: np.ndarray, part: np.ndarray) -> tuple[int, int] | None:
+    """Where ``part`` lies, pixel for pixel, inside ``picture``; None if nowhere."""
+    h, w = part.shape[:2]
+    for y in range(picture.shape[0] - h + 1):
+        for x in range(min(40, picture.shape[1] - w + 1)):
+            if np.array_equal(picture[y:y + h, x:x + w], part):
+                return y, x
+    return None
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("view, figure, filename", [
+    ("basecurve", "base-curve", "base-pressure.png"),
+    ("forcemap", "force-map", "contact-forces.png")])
+def test_a_picture_saves_as_png_with_its_title_legend_and_colour_scale(
+        browser, server, tmp_path, view, figure, filename):
+    from app.views.base import BLUE, GREEN, ORANGE
+    from app.views.forcemap import FORCE_PALETTE, LOAD_COLOR, TENSION_COLOR
+
+    page = opened(browser, server, LAPTOP)
+    try:
+        with page.expect_download(timeout=WAIT_MS) as download:
+            page.locator(f".png-{view} button").click()
+        assert download.value.suggested_filename == filename
+        saved = tmp_path / filename
+        download.value.save_as(saved)
+        canvas = page.evaluate(CANVAS, figure)
+        # The figure's toolbar saves the same picture (Bokeh's own save would drop
+        # the legend): its icon runs the same export.
+        with page.expect_download(timeout=WAIT_MS) as again:
+            page.get_by_title(SAVE_TOOL).nth(0 if view == "forcemap" else 1).click()
+        assert again.value.suggested_filename == filename
+        toolbar = Path(again.value.path()).read_bytes()
+        # The export sends the server nothing: no refusal, the page as it was.
+        expect(page.locator(".notice-hint")).to_be_visible()
+    finally:
+        page.context.close()
+    picture = rgb(saved)
+    assert np.array_equal(rgb(toolbar), picture)
+    plot = rgb(base64.b64decode(canvas.split(",", 1)[1]))
+    at = embedded_at(picture, plot)
+    assert at is not None, "the figure is in the picture, pixel for pixel"
+    top, left = at
+    # The title above the figure, in the page's title colour.
+    assert count(picture[:top], "#1d2b3a") > 200
+    # The legend beside it, with the colours of the page's legend.
+    legend = picture[:, left + plot.shape[1]:]
+    assert legend.shape[1] >= 300
+    if view == "basecurve":
+        for colour in (BLUE, ORANGE, GREEN):
+            assert count(legend, colour) >= 20, colour
+    else:
+        assert count(legend, TENSION_COLOR) >= 20 and count(legend, LOAD_COLOR) >= 20
+        # The colour scale: a gradient through the force palette, end to end.
+        near = {c for c in FORCE_PALETTE if count(legend, c, tolerance=6) > 0}
+        assert len(near) > 0.5 * len(FORCE_PALETTE)
+        assert FORCE_PALETTE[0] in near and FORCE_PALETTE[-1] in near
+
+
 @pytest.mark.browser
 def test_every_picture_has_its_about_text_and_fig7_its_tab(browser, server):
     page = opened(browser, server, LAPTOP)
     try:
         for view in ("forcemap", "basecurve", "saturation"):
-            assert page.locator(f".about-{view} details").count() == 1, view
+            expect(page.locator(f".about-{view} details")).to_have_count(1)
         about = page.locator(".about-basecurve details")
         about.locator("summary").click()
-        assert "walls carry" in about.inner_text()
+        expect(about).to_contain_text("walls carry", use_inner_text=True)
         # The formulas are typeset (MathJax draws them as SVG).
         page.wait_for_function("""() => { const find = (root) => { for (const el of
             root.querySelectorAll('*')) { if (el.tagName === 'MJX-CONTAINER') return true;
@@ -229,7 +310,8 @@ def test_every_picture_has_its_about_text_and_fig7_its_tab(browser, server):
         page.wait_for_function(f"(b) => {STATUS}.redraw[0] > b", arg=before)
         page.locator(".saturation-note").wait_for(state="visible")
         page.locator(".about-saturation summary").click()
-        assert "line chart" in page.locator(".about-saturation details").inner_text()
+        expect(page.locator(".about-saturation details")).to_contain_text(
+            "line chart", use_inner_text=True)
     finally:
         page.context.close()
 
