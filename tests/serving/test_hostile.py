@@ -68,13 +68,16 @@ def run(coroutine):
         return pool.submit(asyncio.run, closing()).result()
 
 
-async def pinger(server: Server, stop: asyncio.Event, every: float = 0.05) -> list[float]:
+async def pinger(server: Server, stop: asyncio.Event, every: float = 0.05,
+                 ready: asyncio.Event | None = None) -> list[float]:
     """A third connection that asks the server for its info every ``every`` s until
-    ``stop``: the time of each answer."""
+    ``stop``: the time of each answer. ``ready`` is set once it counts."""
     client = await Client.open(server)
     for _ in range(3):  # the server's work of opening this very session, not counted
         await client.ping()
         await asyncio.sleep(every)
+    if ready is not None:
+        ready.set()
     times = []
     try:
         while True:  # at least one, however short the attack
@@ -248,11 +251,14 @@ def test_many_clicks_in_one_message_hold_up_nobody(server, clicks):
     """Past MAX_EVENTS the message is refused whole; up to it, the clicks collapse to
     the last, one preset's redraw."""
     async def attack() -> list[float]:
-        stop = asyncio.Event()
-        ping = asyncio.ensure_future(pinger(server, stop))
-        await asyncio.sleep(0.5)
+        stop, ready = asyncio.Event(), asyncio.Event()
+        # The attacker's session is opened first: what is measured is what its clicks
+        # cost the others, not the building of a session (the load benchmark's part).
         client = await Client.open(server)
         models = await client.document()
+        ping = asyncio.ensure_future(pinger(server, stop, ready=ready))
+        await ready.wait()
+        await asyncio.sleep(0.3)
         presets = [i for i, m in models.items()
                    if any(c.startswith("preset-")
                           for c in m.get("attributes", {}).get("css_classes", []))]
