@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import threading
 
 import numpy as np
@@ -120,6 +121,8 @@ def test_the_dem_joins_the_solution_on_one_colour_scale(explorer):
     assert len(views.dem.contacts.data["x0"]) == dem.contacts.x0.size
     assert max(views.dem.contacts.data["fn"]) <= 1.0
     assert len(views.overlay.points.data["x"]) == dem.fills.size
+    # Its saved picture says what the page says beside the map.
+    assert dem.summary in json.loads(views.dem.picture.callback.args["spec"])["note"]
     # A new column drops the old run; the switch off drops the DEM.
     assert explorer.request("phi", 22.0)
     assert explorer.solution.dem is not None and explorer.solution.dem is not dem
