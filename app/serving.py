@@ -122,12 +122,16 @@ def schedule_on(doc: Document) -> Callable[[Callable[[], None]], None]:
     """Run callbacks on ``doc``'s thread, with Panel's current document set to it.
 
     ``add_next_tick_callback`` is the one Document method Bokeh allows from other
-    threads; the callback runs under the document lock, so Panel sends its changes
-    at once. A document already destroyed takes no callback: the result is dropped.
+    threads; the callback runs under the document lock. Its changes go out the way
+    Panel sends those of a control's event (``pn.io.unlocked``): while the socket is
+    busy Panel holds a patch back and sends it a moment later, and a patch sent by
+    Bokeh's own path would overtake it, so that a finished ensemble's band could be
+    replaced by the stale "waiting" sent before it. A document already destroyed takes
+    no callback: the result is dropped.
     """
     def schedule(callback: Callable[[], None]) -> None:
         def run() -> None:
-            with set_curdoc(doc):
+            with set_curdoc(doc), pn.io.unlocked():
                 callback()
         try:
             doc.add_next_tick_callback(run)

@@ -316,11 +316,18 @@ def test_every_picture_has_its_about_text_and_fig7_its_tab(browser, server):
         page.context.close()
 
 
+#: Every status line the page shows from now on, with the scene it is of.
+FOLLOW_STATUS = """() => { window.statusSeen = [];
+  const s = Bokeh.documents[0].get_model_by_name('status');
+  s.connect(s.change, () => window.statusSeen.push([s.data.query[0], s.data.text[0]])); }"""
+
+
 @pytest.mark.browser
 def test_with_the_ensemble_on_every_typed_value_brings_its_band(browser, server):
     page = opened(browser, server, LAPTOP, "?ensemble=true")
     try:
         page.wait_for_function(f"() => {STATUS}.text[0].includes('ensemble of 200 packings ')")
+        page.evaluate(FOLLOW_STATUS)
         for value in ("16", "17.5", "19", "14"):
             box = page.locator(".control-phi input")
             box.fill(value)
@@ -334,6 +341,13 @@ def test_with_the_ensemble_on_every_typed_value_brings_its_band(browser, server)
             assert band == 60
         query = {k: v[0] for k, v in parse_qs(urlparse(page.url).query).items()}
         assert query.get("ensemble") == "True"
+        # The patches arrived in the order they were sent: once a scene's ensemble was
+        # shown finished, no stale "waiting" of that scene came after it.
+        seen = page.evaluate("() => window.statusSeen")
+        for i, (scene, text) in enumerate(seen):
+            if "packings: waiting" in text:
+                assert not any(s == scene and "packings " in t and "waiting" not in t
+                               for s, t in seen[:i]), seen
     finally:
         page.context.close()
 
