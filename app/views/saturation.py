@@ -160,8 +160,7 @@ class SaturationPlot:
     def _show_legend(self) -> None:
         """The legend with the note on the model's lines, on the page and in the PNG."""
         self._legend_pane.object = self._with_note()
-        note = "\n".join(n for n in (self.note.text, self.legend.note) if n)
-        self.picture.show(Legend(self.legend.rows, note))
+        self.picture.show(Legend(note=self.note.text) + self.legend)
 
     def _with_note(self) -> str:
         if not self.note.text:
