@@ -19,8 +19,8 @@ import holoviews as hv
 import numpy as np
 import panel as pn
 
+from .caps import MAX_DRAWN_CONTACTS
 from .page import build_page, configure
-from .scene import MAX_DRAWN_CONTACTS
 from .solution import Solution
 from .solve import Solver
 from .views import Views

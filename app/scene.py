@@ -26,42 +26,27 @@ import yaml
 from granpack import geometry, loads
 from granpack.silo import WALL_TYPES
 
+from .caps import (
+    COMPARED_CURVES,
+    MAX_DENSITY,
+    MAX_DRAWN_CONTACTS,
+    MAX_DRAWN_COST,
+    MAX_ENSEMBLE_CONTACTS,
+    MAX_ENSEMBLE_ENTRIES,
+    MAX_ENSEMBLE_LAYERS,
+    MAX_GRAIN_MM,
+    MAX_LINK_CHARS,
+    MAX_MAGNITUDE,
+    MAX_R_RATIO,
+    MAX_ROOM_PACKINGS,
+    MAX_SCENE_LAYERS,
+    MAX_SCENE_M,
+    MAX_SEED,
+)
+
 #: The model's angles lie in [0, 90) degrees; sliders stop one step short of 90.
 RIGHT_ANGLE = 90.0
 ANGLE_STEP = 0.5
-#: Caps for a served room, far inside the model's own limits (m <= 1e5, layers <= 1e7):
-#: 1000 grains per layer is already past what the 420 px map can show, and a column
-#: saturates within a few hundred layers, so 1e5 layers is far past it.
-MAX_SCENE_M = 1000
-MAX_SCENE_LAYERS = 100_000
-#: The explorer solves and draws at most this many contacts (layers x 2m): a redraw of
-#: one session runs on the event loop every session shares, and at a million contacts
-#: it held the others up for 0.4 to 0.5 s on a laptop's core; at this cap, about 0.1 s.
-MAX_DRAWN_CONTACTS = 250_000
-#: Compared base curves cost a solve and a drawn curve each: at most this many
-#: contacts x (1 + compared curves), so that "other loads" (4 more) on the deepest
-#: column does not cost five pictures' time.
-MAX_DRAWN_COST = 500_000
-#: Base curves drawn beside the scene's own for each choice of ``compare`` (solve.py's
-#: COMPARE_LOADS and COMPARE_WIDTHS).
-COMPARED_CURVES = {"none": 0, "loads": 4, "widths": 2}
-#: A million grain weights on each top grain: far beyond any load worth drawing, and
-#: inside the model's 1e12 N for every column the explorer draws.
-MAX_MAGNITUDE = 1e6
-#: Column2D's own bound on the seed of its radius draw.
-MAX_SEED = 2**63 - 1
-#: Containers up to 1000 mean grain radii (granpack's own bound on R / r_a); the
-#: experiments span about 7 to 35.
-MAX_R_RATIO = 1000.0
-#: The ensemble for a served room: at most this many packings (granpack takes 1e6), of
-#: a column at most MAX_ENSEMBLE_LAYERS deep (its sweep costs about 0.2 ms a row whatever
-#: K, so one chunk of packings takes at most about a second and a superseded ensemble
-#: stops within it); at most MAX_ENSEMBLE_CONTACTS contact forces (about 2 s of one
-#: worker at 1e8 a second) and MAX_ENSEMBLE_ENTRIES curve entries K x layers (16 MB).
-MAX_ROOM_PACKINGS = 1000
-MAX_ENSEMBLE_LAYERS = 5000
-MAX_ENSEMBLE_CONTACTS = 200_000_000
-MAX_ENSEMBLE_ENTRIES = 2_000_000
 #: Where the sliders stop, inside what the model accepts for every packing (typed
 #: values still go up to the bounds, and are refused with the reason): theta <= 60
 #: degrees for any radii, so eps < 30 always holds; phi < theta + eps holds up to
@@ -70,21 +55,12 @@ MAX_ENSEMBLE_ENTRIES = 2_000_000
 EPS_SLIDER_END = 29.5
 PHI_SLIDER_END = 45.0
 R_RATIO_SLIDER_START = 3.5
-#: Grain diameter, mm, and density, kg/m^3: a room's range of real grains (glass
-#: beads, sand, seeds, pellets); the paper's example is 15 mm glass discs.
-MAX_GRAIN_MM = 100.0
-MAX_DENSITY = 20_000.0
 PRESETS_FILE = Path(__file__).with_name("presets.yml")
 #: The bulk solids of EN 1991-4 Annex E that granpack ships (``silo.bulk_solids``).
 SOLIDS = ("default solid", "wheat", "maize", "sand", "cement")
 
 #: Why the model (or the explorer's own drawing cap) refuses a scene, or None.
 Refusal = Callable[[Mapping[str, Any]], "str | None"]
-
-
-#: Characters of one value in a link, at most: the longest a scene needs is a seed of
-#: 19 digits; a longer value is refused, never read.
-MAX_LINK_CHARS = 32
 
 
 def link_text(text: str) -> str:

@@ -7,7 +7,8 @@ from bokeh.document import Document
 from bokeh.models import ColumnDataSource, RadioButtonGroup, Slider
 
 from app import guards
-from app.scene import MAX_LINK_CHARS, link_text
+from app.caps import MAX_LINK_CHARS
+from app.scene import link_text
 
 
 def changed(model: str, attr: str, new: object) -> dict:

@@ -7,9 +7,7 @@ import math
 import pytest
 
 import granpack
-from app.explorer import Explorer
-from app.links import scene_from_query
-from app.scene import (
+from app.caps import (
     MAX_DRAWN_CONTACTS,
     MAX_ENSEMBLE_ENTRIES,
     MAX_MAGNITUDE,
@@ -17,10 +15,10 @@ from app.scene import (
     MAX_ROOM_PACKINGS,
     MAX_SCENE_LAYERS,
     MAX_SCENE_M,
-    EnsembleSettings,
-    Scene,
-    load_presets,
 )
+from app.explorer import Explorer
+from app.links import scene_from_query
+from app.scene import EnsembleSettings, Scene, load_presets
 from app.solve import refusal
 from granpack import ensemble, geometry, loads
 from granpack.saturation import GRAIN_RADII, saturation_lines

@@ -12,8 +12,8 @@ from served import FIND, SEND, STATUS, open_explorer, wait_for_scene
 
 from app import solve
 from app.background import JobRunner
+from app.caps import MAX_ENSEMBLE_LAYERS
 from app.explorer import Explorer
-from app.scene import MAX_ENSEMBLE_LAYERS
 from app.solution import EnsembleCurve
 from app.solve import chunk_size, ensemble_job
 from granpack import Column2D, solve_ensemble

@@ -20,16 +20,10 @@ from served import (
     wait_for_scene,
 )
 
+from app.caps import MAX_DRAWN_CONTACTS, MAX_ROOM_PACKINGS, MAX_SCENE_LAYERS, MAX_SCENE_M
 from app.explorer import Explorer
 from app.guards import MAX_MESSAGE_BYTES
-from app.scene import (
-    MAX_DRAWN_CONTACTS,
-    MAX_ROOM_PACKINGS,
-    MAX_SCENE_LAYERS,
-    MAX_SCENE_M,
-    EnsembleSettings,
-    Scene,
-)
+from app.scene import EnsembleSettings, Scene
 
 #: The browser's control holds the kept value again.
 PUT_BACK = "([id, attr, kept]) => Bokeh.documents[0].get_model_by_id(id)[attr] === kept"
