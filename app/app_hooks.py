@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from . import session_build
+from .page import serve_into
 from .scene import Scene
 from .serving import install_room_guards
 from .solve import Solver
@@ -12,8 +14,10 @@ from .solve import Solver
 def on_server_loaded(server_context: Any) -> None:
     """Solve the default scene once before the first tab opens: granpack's compiled
     sweep loads on its first call (0.2 to 0.5 s), which would otherwise fall on the
-    first student's first picture. The room's guards are in place before any page."""
+    first student's first picture. The room's guards are in place before any page, and
+    each session's page is built off the event loop (``session_build.py``)."""
     install_room_guards()
+    session_build.install(server_context.application_context.application, serve_into)
     Solver().solve(Scene())
 
 

@@ -1,6 +1,13 @@
-"""``panel serve app`` serves the explorer at /app; a link's query holds the scene."""
+"""``panel serve app`` serves the explorer at /app; a link's query holds the scene.
 
-from .page import build_page, configure
+The page is built into the session's document before this runs, on a worker thread
+(``session_build.py``, installed by ``app_hooks.py``); should it not be there (the build
+failed, or this file is served without its hooks), it is built here.
+"""
 
-configure()
-build_page().servable(title="granpack explorer: grains in a column")
+import panel as pn
+
+from .page import serve_into
+
+if not pn.state.curdoc.roots:
+    serve_into(pn.state.curdoc)

@@ -15,6 +15,7 @@ from typing import Any
 
 import panel as pn
 import param
+from bokeh.document import Document
 
 from . import serving
 from .a11y import Access
@@ -119,6 +120,17 @@ def _meta_viewport() -> None:
     doc = serving.session_document()
     if doc is not None:
         doc.template = VIEWPORT  # Panel extends its own page template with it
+
+
+#: The page's title, in the browser's tab.
+TITLE = "granpack explorer: grains in a column"
+
+
+def serve_into(doc: Document) -> None:
+    """Build the explorer's page into ``doc``, a served session's new document, with
+    Panel's current document set to it (``session_build.py`` does it on a worker)."""
+    configure()
+    build_page().server_doc(doc, title=TITLE)
 
 
 def configure() -> None:

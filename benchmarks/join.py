@@ -9,7 +9,10 @@ slider (the explorer) or asking the server for its info (the bare page). Prints 
 from a tab's page request to its document (median and last) and the open session's
 worst wait for an answer while they join, s.
 
-    python benchmarks/join.py [--batches 20 30] [--num-procs 1]
+    python benchmarks/join.py [--batches 20 30] [--num-procs 1] [--on-loop]
+
+``--on-loop`` measures the explorer a second time with every page built on the event
+loop, as Bokeh builds it by default (``GRANPACK_BUILD_ON_LOOP``, ``app/session_build.py``).
 
 A benchmark, not a test: it asserts nothing, it prints. The slider moves of 20 sessions
 at once are ``benchmarks/load.py``.
@@ -30,6 +33,7 @@ from tornado.httpclient import AsyncHTTPClient
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from app.session_build import BUILD_ON_LOOP_ENV  # noqa: E402
 from tests.harness import (  # noqa: E402
     BokehClient,
     free_port,
@@ -118,19 +122,24 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--batches", type=int, nargs="+", default=[20, 30])
     parser.add_argument("--num-procs", type=int, default=1)
+    parser.add_argument("--on-loop", action="store_true",
+                        help="also measure the explorer with its pages built on the loop")
     args = parser.parse_args()
     folder = Path(tempfile.mkdtemp(prefix="granpack-join-"))
     (folder / "bare.py").write_text(BARE_PAGE)
-    port = free_port()
-    room = start_served(room_command(port, "--max-per-client", str(CAP), "--max-sessions",
-                                     str(CAP), "--num-procs", str(args.num_procs)),
-                        port, folder / "room.log")
-    try:
-        asyncio.run(_tab(f"http://127.0.0.1:{port}/app"))  # the first of everything
-        measure(f"explorer (--num-procs {args.num_procs})", f"http://127.0.0.1:{port}/app",
-                args.batches, slider=True)
-    finally:
-        stop_served(room)
+    for on_loop in (False, True) if args.on_loop else (False,):
+        port = free_port()
+        room = start_served(room_command(port, "--max-per-client", str(CAP), "--max-sessions",
+                                         str(CAP), "--num-procs", str(args.num_procs)),
+                            port, folder / "room.log",
+                            env={BUILD_ON_LOOP_ENV: "1"} if on_loop else None)
+        try:
+            asyncio.run(_tab(f"http://127.0.0.1:{port}/app"))  # the first of everything
+            where = "on the loop" if on_loop else "off the loop"
+            measure(f"explorer built {where} (--num-procs {args.num_procs})",
+                    f"http://127.0.0.1:{port}/app", args.batches, slider=True)
+        finally:
+            stop_served(room)
     port = free_port()
     bare = start_served([sys.executable, "-m", "panel", "serve", str(folder / "bare.py"),
                          "--port", str(port), "--address", "127.0.0.1",

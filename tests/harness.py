@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import os
 import re
 import shutil
 import socket
@@ -62,19 +63,24 @@ def room_command(port: int, *extra: str) -> list[str]:
 
 def start_served(command: list[str], port: int, log: Path | IO[bytes],
                  probe: str = "/static/js/bokeh.min.js",
-                 timeout: float = WAIT_MS / 1e3) -> subprocess.Popen:
+                 timeout: float = WAIT_MS / 1e3,
+                 env: dict[str, str] | None = None) -> subprocess.Popen:
     """Run ``command`` from the repository root and wait until ``probe`` answers on ``port``.
 
     The probe is a static file by default: asking for the app would open a session. The
     output goes to ``log`` (a path, or an open binary file: a pipe nobody reads would fill
     up and stall the server). ``timeout`` in s; past it, or if the server stops, the
-    server is killed and RuntimeError names the log's end.
+    server is killed and RuntimeError names the log's end. ``env``: variables added to
+    this process's environment for the server.
     """
+    env = {**os.environ, **env} if env else None
     if isinstance(log, Path):
         with log.open("wb") as out:
-            process = subprocess.Popen(command, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT)
+            process = subprocess.Popen(command, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT,
+                                       env=env)
     else:
-        process = subprocess.Popen(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+        process = subprocess.Popen(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
+                                   env=env)
     deadline = time.monotonic() + timeout
     while True:
         if process.poll() is not None:

@@ -7,6 +7,8 @@ import weakref
 
 import panel as pn
 import pytest
+from bokeh.core.validation.check import check_integrity
+from bokeh.core.validation.warnings import EMPTY_LAYOUT
 from bokeh.document import Document
 from bokeh.models import Slider
 
@@ -205,3 +207,16 @@ def test_the_folds_hold_their_controls_and_the_progress_bars_stay_in_view(page):
         assert not any(
             css in ("dem-progress", "ensemble-progress")
             for item in card.select() for css in getattr(item, "css_classes", None) or ())
+
+
+def test_the_page_passes_bokehs_checks_folded_and_unfolded(page):
+    """The room leaves Bokeh's check of each new document off (``session_build.py``):
+    the page is checked here instead, as built and with every part put on it."""
+    doc = Document()
+    doc.add_root(page.get_root(doc))
+    for stage in ("built", "unfolded"):
+        issues = check_integrity(list(doc.models))
+        assert issues.error == [], (stage, issues.error)
+        # The one warning: the empty boxes that hold the controls put on the page later.
+        assert {issue.code for issue in issues.warning} <= {EMPTY_LAYOUT.code}, stage
+        unfold(page)

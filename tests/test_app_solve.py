@@ -8,13 +8,17 @@ import dataclasses
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from bokeh.application import Application
+from bokeh.settings import settings
 
 import granpack
 from app import app_hooks
 from app.scene import Scene
+from app.session_build import BUILD_ON_LOOP_ENV, BuildOffLoop
 from app.solution import Solution
 from app.solve import Solver, column_of, ensemble_job, refusal
 from granpack.loads import top_distribution, top_load
@@ -189,5 +193,13 @@ def test_only_solve_calls_granpack():
 def test_the_server_warms_the_model_before_the_first_tab(monkeypatch):
     solved = []
     monkeypatch.setattr(Solver, "solve", lambda self, scene: solved.append(scene.values()))
-    app_hooks.on_server_loaded(None)
+    monkeypatch.delenv(BUILD_ON_LOOP_ENV, raising=False)
+    application = Application()
+    context = SimpleNamespace(application_context=SimpleNamespace(application=application))
+    try:
+        app_hooks.on_server_loaded(context)
+    finally:
+        settings.perform_document_validation.unset_value()  # left off by the install
     assert solved == [Scene().values()]
+    # and each session's page will be built off the event loop
+    assert [type(handler) for handler in application.handlers] == [BuildOffLoop]

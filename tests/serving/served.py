@@ -97,11 +97,13 @@ class Server:
 
 
 def start_server(log_path: Path, lifetime_ms: int = TEST_SESSION_LIFETIME,
-                 check_ms: int = TEST_CHECK_EVERY, per_client: int = TEST_PER_CLIENT) -> Server:
-    """Start the explorer's server and wait until it answers."""
+                 check_ms: int = TEST_CHECK_EVERY, per_client: int = TEST_PER_CLIENT,
+                 env: dict[str, str] | None = None) -> Server:
+    """Start the explorer's server (``env``: variables added to its environment) and
+    wait until it answers."""
     port = free_port()
     process = start_served(serve_command(port, lifetime_ms, check_ms, per_client), port,
-                           log_path)
+                           log_path, env=env)
     return Server(process, port, log_path)
 
 

@@ -55,9 +55,13 @@ def test_a_batch_of_sessions_opened_at_once_all_get_their_documents(server):
     done, pings, sliders = run_on_own_loop(_join(server))
     assert len(done) == BATCH
     assert all(n == sliders[0] and n > 0 for n in sliders)  # each the whole page
-    # The open session was answered while the others were being built, not only after.
-    first, last = min(done), max(done)
-    between = [answered for _, answered in pings if answered < last]
-    assert len(between) >= 2, (pings, first, last)
-    assert max(answered - sent for sent, answered in pings) < GENEROUS
+    # The open session kept being answered while the others were built (on the build
+    # worker, ``app/session_build.py``), not only between builds: built on the event
+    # loop, 5 sessions let through 4 or 5 pings in 16-22 s, the longest wait 15-20 s;
+    # built off it, 55 or more, the longest wait a tenth of the batch's time.
+    start, last = pings[0][0], max(done)
+    during = [(sent, answered) for sent, answered in pings if answered < last]
+    assert len(during) >= 3 * BATCH, (len(during), last - start)
+    worst = max(answered - sent for sent, answered in pings)
+    assert worst < 0.5 * (last - start), (worst, last - start)
     server.wait_until_idle()

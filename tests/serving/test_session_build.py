@@ -1,0 +1,81 @@
+"""A session built off the event loop is the one Bokeh builds on it: the same page, the
+same picture, the same refusals, from the room served both ways."""
+
+from __future__ import annotations
+
+import json
+import re
+from collections import Counter
+from collections.abc import Iterator
+
+import pytest
+from served import Client, Server, model_in, start_server, stop_server
+
+from app.session_build import BUILD_ON_LOOP_ENV
+from tests.harness import run_on_own_loop
+
+#: Links of a default scene, one the explorer corrects (m = 0), and one with settings.
+LINKS = ["", "?m=0&phi=20", "?load=uniform&ensemble=true&packings=2&layers=400"]
+#: What a model shows: its words, values, titles and ranges.
+SHOWN = ("text", "value", "title", "label", "labels", "start", "end", "active", "data")
+#: The solve's times, the one thing that differs between two builds of a page.
+TIMING = re.compile(r"\b\d+(\.\d+)? ms\b")
+#: A model's id (a process numbers its models in the order it makes them).
+MODEL_ID = re.compile(r"\bp\d+\b")
+
+
+@pytest.fixture(scope="module")
+def on_loop(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    srv = start_server(tmp_path_factory.mktemp("on-loop") / "server.log",
+                       env={BUILD_ON_LOOP_ENV: "1"})
+    yield srv
+    stop_server(srv)
+
+
+def page_of(models: dict[str, dict]) -> tuple[Counter, list[tuple[str, str, str]]]:
+    """The kinds of a page's models, and what each shows, the solve's time left out."""
+    kinds = Counter(model["name"] for model in models.values())
+    shown = sorted(
+        (model["name"], key, MODEL_ID.sub("p", TIMING.sub("T ms", json.dumps(
+            value, sort_keys=True))))
+        for model in models.values()
+        for key, value in model.get("attributes", {}).items() if key in SHOWN)
+    return kinds, shown
+
+
+async def _page(server: Server, link: str) -> tuple[Counter, list[tuple[str, str, str]]]:
+    tab = await Client.open(server, link)
+    try:
+        return page_of(await tab.document())
+    finally:
+        tab.close()
+
+
+async def _answers(server: Server) -> list[str]:
+    """What the page says to a value past a control's bounds, then to one within them."""
+    tab = await Client.open(server)
+    try:
+        models = await tab.document()
+        said = []
+        for name, value, expect in (("m", 1e9, "Refused: m must"),
+                                    ("phi", 21.0, "phi=21&")):
+            await tab.patch({"kind": "ModelChanged", "model": {"id": model_in(
+                models, name, "Slider")}, "attr": "value", "new": value})
+            patch = await tab.wait_for(expect)
+            said.append(TIMING.sub("T ms", patch[patch.index(expect):][:200]))
+        return said
+    finally:
+        tab.close()
+
+
+@pytest.mark.parametrize("link", LINKS)
+def test_a_page_built_off_the_loop_is_the_page_built_on_it(server, on_loop, link):
+    off, on = (run_on_own_loop(_page(srv, link)) for srv in (server, on_loop))
+    assert off[0] == on[0]  # the same models
+    assert off[1] == on[1]  # showing the same
+
+
+def test_a_page_built_off_the_loop_refuses_and_redraws_as_one_built_on_it(server, on_loop):
+    off, on = (run_on_own_loop(_answers(srv)) for srv in (server, on_loop))
+    assert off == on
+    assert "got 1000000000.0. The picture still shows m = 10." in off[0]
