@@ -21,7 +21,11 @@ boxes that hold the controls put on the page later) is left off; the tests check
 built page instead (``tests/test_app_page.py``).
 
 What stays on the loop is Bokeh's: sending the built document to the page (serialising
-its models, about a fifth of the build) and each redraw's changed columns.
+its models, about a fifth of the build) and each redraw's changed columns. While a build
+runs, the loop waits for Python's lock after each socket event; the room shortens the
+interpreter's switch interval from 5 to 1 ms (:data:`SWITCH_S`) so that it waits less:
+20 tabs opened at once beside a session moving a slider, that session's longest wait
+went from 2.9 to 1.9 s (2026-12-17, 2 cores).
 
 One worker a process: builds then finish in the order their tabs asked, so a class's
 first tabs are drawn first; two builds at once would each take twice as long.
@@ -34,6 +38,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import os
+import sys
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
@@ -46,6 +51,8 @@ from panel.io.state import set_curdoc
 log = logging.getLogger("granpack.serving")
 #: Set in the server's environment: every page built on the event loop (for comparison).
 BUILD_ON_LOOP_ENV = "GRANPACK_BUILD_ON_LOOP"
+#: s: how long a thread holds Python's lock while another waits for it, in the server.
+SWITCH_S = 0.001
 
 _workers: ThreadPoolExecutor | None = None
 
@@ -96,9 +103,10 @@ class BuildOffLoop(Handler):
 
 
 def install(application: Any, build: Callable[[Document], None]) -> None:
-    """Add a :class:`BuildOffLoop` handler to Bokeh's served ``application``, and leave
-    Bokeh's check of each new document off; neither if ``GRANPACK_BUILD_ON_LOOP`` is
-    set."""
+    """Add a :class:`BuildOffLoop` handler to Bokeh's served ``application``, leave
+    Bokeh's check of each new document off and shorten the switch interval; none of it
+    if ``GRANPACK_BUILD_ON_LOOP`` is set."""
     if not os.environ.get(BUILD_ON_LOOP_ENV):
         application.add(BuildOffLoop(build))
         settings.perform_document_validation.set_value(False)
+        sys.setswitchinterval(SWITCH_S)

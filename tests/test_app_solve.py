@@ -18,7 +18,7 @@ from bokeh.settings import settings
 import granpack
 from app import app_hooks
 from app.scene import Scene
-from app.session_build import BUILD_ON_LOOP_ENV, BuildOffLoop
+from app.session_build import BUILD_ON_LOOP_ENV, SWITCH_S, BuildOffLoop
 from app.solution import Solution
 from app.solve import Solver, column_of, ensemble_job, refusal
 from granpack.loads import top_distribution, top_load
@@ -196,10 +196,13 @@ def test_the_server_warms_the_model_before_the_first_tab(monkeypatch):
     monkeypatch.delenv(BUILD_ON_LOOP_ENV, raising=False)
     application = Application()
     context = SimpleNamespace(application_context=SimpleNamespace(application=application))
+    switch = sys.getswitchinterval()
     try:
         app_hooks.on_server_loaded(context)
-    finally:
-        settings.perform_document_validation.unset_value()  # left off by the install
+        assert sys.getswitchinterval() == SWITCH_S
+    finally:  # what the install sets for the server's process
+        settings.perform_document_validation.unset_value()
+        sys.setswitchinterval(switch)
     assert solved == [Scene().values()]
     # and each session's page will be built off the event loop
     assert [type(handler) for handler in application.handlers] == [BuildOffLoop]
