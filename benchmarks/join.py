@@ -11,8 +11,8 @@ worst wait for an answer while they join, s.
 
     python benchmarks/join.py [--batches 20 30] [--num-procs 1] [--on-loop]
 
-``--on-loop`` measures the explorer a second time with every page built on the event
-loop, as Bokeh builds it by default (``GRANPACK_BUILD_ON_LOOP``, ``app/session_build.py``).
+``--on-loop`` measures the explorer with every page built on the event loop instead, as
+Bokeh builds it by default (``GRANPACK_BUILD_ON_LOOP``, ``app/session_build.py``).
 
 A benchmark, not a test: it asserts nothing, it prints. The slider moves of 20 sessions
 at once are ``benchmarks/load.py``.
@@ -44,6 +44,9 @@ from tests.harness import (  # noqa: E402
 )
 
 CAP = 200
+#: s: how long a tab waits for its page (a browser waits minutes; the tests' 60 s would
+#: cut the last of 30 tabs short).
+PAGE_TIMEOUT = 600.0
 BARE_PAGE = '''
 import numpy as np
 import panel as pn
@@ -64,9 +67,9 @@ pn.template.FastListTemplate(title="bare", sidebar=sliders,
 
 async def _tab(url: str) -> float:
     t0 = time.perf_counter()
-    tab = await BokehClient.open(url)
+    tab = await BokehClient.open(url, timeout=PAGE_TIMEOUT)
     try:
-        await tab.document()
+        await tab.document(PAGE_TIMEOUT)
         return time.perf_counter() - t0
     finally:
         tab.close()
@@ -91,7 +94,7 @@ async def batch(url: str, n: int, slider: bool) -> tuple[list[float], float]:
                 value = 16.0 if i % 2 == 0 else 15.0
                 await teacher.patch({"kind": "ModelChanged", "model": {"id": phi},
                                      "attr": "value", "new": value})
-                await teacher.wait_for(f"phi={value:g}&")
+                await teacher.wait_for(f"phi={value:g}&", PAGE_TIMEOUT)
             worst = max(worst, time.perf_counter() - t0)
             i += 1
             await asyncio.sleep(0.05)
@@ -123,23 +126,22 @@ def main() -> None:
     parser.add_argument("--batches", type=int, nargs="+", default=[20, 30])
     parser.add_argument("--num-procs", type=int, default=1)
     parser.add_argument("--on-loop", action="store_true",
-                        help="also measure the explorer with its pages built on the loop")
+                        help="measure the explorer with its pages built on the loop")
     args = parser.parse_args()
     folder = Path(tempfile.mkdtemp(prefix="granpack-join-"))
     (folder / "bare.py").write_text(BARE_PAGE)
-    for on_loop in (False, True) if args.on_loop else (False,):
-        port = free_port()
-        room = start_served(room_command(port, "--max-per-client", str(CAP), "--max-sessions",
-                                         str(CAP), "--num-procs", str(args.num_procs)),
-                            port, folder / "room.log",
-                            env={BUILD_ON_LOOP_ENV: "1"} if on_loop else None)
-        try:
-            asyncio.run(_tab(f"http://127.0.0.1:{port}/app"))  # the first of everything
-            where = "on the loop" if on_loop else "off the loop"
-            measure(f"explorer built {where} (--num-procs {args.num_procs})",
-                    f"http://127.0.0.1:{port}/app", args.batches, slider=True)
-        finally:
-            stop_served(room)
+    port = free_port()
+    room = start_served(room_command(port, "--max-per-client", str(CAP), "--max-sessions",
+                                     str(CAP), "--num-procs", str(args.num_procs)),
+                        port, folder / "room.log",
+                        env={BUILD_ON_LOOP_ENV: "1"} if args.on_loop else None)
+    try:
+        asyncio.run(_tab(f"http://127.0.0.1:{port}/app"))  # the first of everything
+        where = "on the loop" if args.on_loop else "off the loop"
+        measure(f"explorer built {where} (--num-procs {args.num_procs})",
+                f"http://127.0.0.1:{port}/app", args.batches, slider=True)
+    finally:
+        stop_served(room)
     port = free_port()
     bare = start_served([sys.executable, "-m", "panel", "serve", str(folder / "bare.py"),
                          "--port", str(port), "--address", "127.0.0.1",

@@ -29,7 +29,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Protocol
 
-from tornado.httpclient import AsyncHTTPClient
+from tornado.httpclient import AsyncHTTPClient, HTTPRequest
 from tornado.websocket import WebSocketClientConnection, websocket_connect
 
 if TYPE_CHECKING:
@@ -172,21 +172,25 @@ class BokehClient:
         self.socket, self.token = socket, token
 
     @staticmethod
-    async def token(url: str) -> str:
+    async def token(url: str, timeout: float = WAIT_MS / 1e3) -> str:
         """The session token of a page load of ``url`` (which opens the session)."""
-        page = await AsyncHTTPClient().fetch(url, request_timeout=WAIT_MS / 1e3)
+        page = await AsyncHTTPClient().fetch(url, connect_timeout=timeout,
+                                             request_timeout=timeout)
         return re.search(r'"token":\s*"([^"]+)"', page.body.decode()).group(1)
 
     @classmethod
-    async def open(cls, server: str | HasUrl, query: str = "") -> BokehClient:
+    async def open(cls, server: str | HasUrl, query: str = "",
+                   timeout: float = WAIT_MS / 1e3) -> BokehClient:
         """Load the page at ``server`` (a URL, or anything with a ``url``) and connect to
-        its session as BokehJS does; returns once the server has said ACK."""
+        its session as BokehJS does; returns once the server has said ACK. ``timeout``
+        (s) for the page, the websocket's handshake and the ACK each."""
         url = server if isinstance(server, str) else server.url
-        token = await cls.token(url + query)
-        ws = url.replace("http://", "ws://") + "/ws"
+        token = await cls.token(url + query, timeout)
+        ws = HTTPRequest(url.replace("http://", "ws://") + "/ws", connect_timeout=timeout,
+                         request_timeout=timeout)
         client = cls(await websocket_connect(ws, subprotocols=["bokeh", token],
                                              max_message_size=1 << 28), token)
-        header, _ = await client.receive()
+        header, _ = await client.receive(timeout)
         if header["msgtype"] != "ACK":
             raise ConnectionError(f"expected ACK, got {header}")
         return client
@@ -220,11 +224,12 @@ class BokehClient:
     async def patch(self, *events: dict) -> None:
         await self.send("PATCH-DOC", {"events": list(events)})
 
-    async def document(self) -> dict[str, dict]:
-        """Every model of the session's document, by id; then says the page is drawn."""
+    async def document(self, timeout: float = WAIT_MS / 1e3) -> dict[str, dict]:
+        """Every model of the session's document, by id; then says the page is drawn.
+        ``timeout`` (s) for each message."""
         await self.send("PULL-DOC-REQ", {})
         while True:
-            header, content = await self.receive()
+            header, content = await self.receive(timeout)
             if header["msgtype"] == "PULL-DOC-REPLY":
                 break
         models: dict[str, dict] = {}
