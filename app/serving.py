@@ -1,12 +1,13 @@
 """Serving the explorer to a room: one explorer per session, refused values, clean-up.
 
 Every browser tab is a Bokeh session with a document and an :class:`Explorer` of its
-own, built by ``main.py`` when the tab opens; nothing of a scene is shared between
-sessions. :func:`attach` ties an explorer to its session: its ensembles run on the shared
-worker pool and come back on the session's thread, and when Bokeh destroys the session
-(the tab closed, then ``--unused-session-lifetime`` passed) the explorer drops its
-arrays at once, so that the memory is back even while something still holds the
-explorer. The server logs how many explorers are still alive after each clean-up.
+own, built when the tab opens on the build worker (``session_build.py``), off the event
+loop; nothing of a scene is shared between sessions. :func:`attach` ties an explorer to
+its session: its ensembles run on the shared worker pool and come back on the session's
+thread, and when Bokeh destroys the session (the tab closed, then
+``--unused-session-lifetime`` passed) the explorer drops its arrays at once, so that
+the memory is back even while something still holds the explorer. The server logs how
+many explorers are still alive after each clean-up.
 
 Values reach the server in two layers. The room's message guard reads every value a
 page sends before Bokeh does: one of the wrong type (a string for a number) or past the
