@@ -134,8 +134,7 @@ def run_scene(scene: Scene, quick: bool) -> tuple[list[dict], dict]:
     else:
         reference = solve_ensemble(col, k_ref, load, top, seed=REFERENCE_SEED).mean_pressure
         ref_name = f"ensemble of {k_ref} packings, seeds {REFERENCE_SEED}.."
-    tail = reference[-len(reference) // 10 :]
-    drift = abs(tail[: len(tail) // 2].mean() / tail[len(tail) // 2 :].mean() - 1.0)
+    _, drift = ladder.settled_saturation(reference)
     fit = janssen_fit(col, top, reference)
     k_ens = 50 if quick else K_LEVEL
     levels = [
