@@ -21,11 +21,11 @@ boxes that hold the controls put on the page later) is left off; the tests check
 built page instead (``tests/test_app_page.py``).
 
 What stays on the loop is Bokeh's: sending the built document to the page (serialising
-its models, about a fifth of the build) and each redraw's changed columns. While a build
-runs, the loop waits for Python's lock after each socket event; the room shortens the
-interpreter's switch interval from 5 to 1 ms (:data:`SWITCH_S`) so that it waits less:
-20 tabs opened at once beside a session moving a slider, that session's longest wait
-went from 2.9 to 1.9 s (2026-12-17, 2 cores).
+its models, about a quarter of a session's cost) and each redraw's changed columns.
+While a build runs, the loop waits for Python's lock after each socket event; the room
+shortens the interpreter's switch interval from 5 to 1 ms (:data:`SWITCH_S`) so that it
+waits less: 20 tabs opened at once beside a session moving a slider, that session's
+longest wait went from 2.9 to 1.9 s (2026-12-17, 2 cores, one run each).
 
 One worker a process: builds then finish in the order their tabs asked, so a class's
 first tabs are drawn first; two builds at once would each take twice as long.
@@ -78,7 +78,7 @@ class BuildOffLoop(Handler):
         super().__init__()
         self._build = build
 
-    def _build_checked(self, doc: Document) -> None:
+    def _build_into(self, doc: Document) -> None:
         try:
             with set_curdoc(doc):
                 self._build(doc)
@@ -90,7 +90,7 @@ class BuildOffLoop(Handler):
         loop = asyncio.get_running_loop()
 
         def on_worker(doc: Document) -> asyncio.Future:
-            return loop.run_in_executor(_pool(), self._build_checked, doc)
+            return loop.run_in_executor(_pool(), self._build_into, doc)
 
         try:
             await session_context.with_locked_document(on_worker)
