@@ -14,6 +14,7 @@ they are used, so that ``benchmarks/load.py`` needs neither.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import os
 import re
@@ -74,12 +75,8 @@ def start_served(command: list[str], port: int, log: Path | IO[bytes],
     this process's environment for the server.
     """
     env = {**os.environ, **env} if env else None
-    if isinstance(log, Path):
-        with log.open("wb") as out:
-            process = subprocess.Popen(command, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT,
-                                       env=env)
-    else:
-        process = subprocess.Popen(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
+    with log.open("wb") if isinstance(log, Path) else contextlib.nullcontext(log) as out:
+        process = subprocess.Popen(command, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT,
                                    env=env)
     deadline = time.monotonic() + timeout
     while True:
