@@ -78,12 +78,10 @@ class Presenter:
             for renderer in fig.renderers:
                 if not isinstance(renderer, GlyphRenderer):
                     continue
-                for glyph in (renderer.glyph, renderer.nonselection_glyph):
-                    if glyph is None:
-                        continue
-                    for name in WIDTHS:
-                        if isinstance(getattr(glyph, name, None), int | float):
-                            self._set(glyph, name, None, gain=True)
+                # The views draw no selection or mute, so the glyph is all there is.
+                for name in WIDTHS:
+                    if isinstance(getattr(renderer.glyph, name, None), int | float):
+                        self._set(renderer.glyph, name, None, gain=True)
 
     def _set(self, model: Any, name: str, value: Any, gain: bool = False) -> None:
         key = (id(model), name)

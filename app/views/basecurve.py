@@ -6,7 +6,15 @@ from collections.abc import Sequence
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, HoverTool, NumeralTickFormatter
+from bokeh.models import (
+    ColumnDataSource,
+    HoverTool,
+    MultiLine,
+    NumeralTickFormatter,
+    Text,
+    VArea,
+    glyphs,
+)
 
 from ..bokeh_css import ROW_LEGEND
 from ..export import base_curves_csv
@@ -82,20 +90,21 @@ class BaseCurvePlot(View):
         # The ensemble's band under every curve; both renderers are hidden while it is
         # off, so that they cost the browser nothing then.
         self.band = ColumnDataSource(dict(x=[], low=[], high=[], mean=[]), name="ensemble")
-        self._band = fig.varea("x", "low", "high", source=self.band, visible=False,
-                               fill_color=ENSEMBLE_COLOR, fill_alpha=BAND_ALPHA)
-        fig.multi_line("xs", "ys", source=self.curves, line_color="color",
-                       line_width="width", line_dash="dash")
-        self._mean = fig.line("x", "mean", source=self.band, visible=False,
-                              line_color=ENSEMBLE_COLOR, line_width=3, line_dash="dashed")
-        fig.text("x", "y", text="text", source=self.texts, text_align="align",
-                 text_baseline="bottom", text_font_size="14px", text_color="#333333",
-                 y_offset=-3)
+        band = VArea(x="x", y1="low", y2="high", fill_color=ENSEMBLE_COLOR, fill_alpha=BAND_ALPHA)
+        self._band = fig.add_glyph(self.band, band, visible=False)
+        fig.add_glyph(self.curves, MultiLine(xs="xs", ys="ys", line_color="color",
+                                             line_width="width", line_dash="dash"))
+        mean = glyphs.Line(x="x", y="mean", line_color=ENSEMBLE_COLOR, line_width=3,
+                           line_dash="dashed")
+        self._mean = fig.add_glyph(self.band, mean, visible=False)
+        fig.add_glyph(self.texts, Text(x="x", y="y", text="text", text_align="align",
+                                       text_baseline="bottom", text_font_size="14px",
+                                       text_color="#333333", y_offset=-3))
         # Each curve's own value under the cursor's column height: a line drawn
         # transparent holds one row per layer, and the tooltip follows its x.
         self.table = ColumnDataSource(dict(x=[], depth=[], network=[], meanfield=[],
                                            janssen=[], hydrostatic=[]), name="curve-table")
-        probe = fig.line("x", "network", source=self.table, line_alpha=0.0)
+        probe = fig.add_glyph(self.table, glyphs.Line(x="x", y="network", line_alpha=0.0))
         fig.add_tools(HoverTool(renderers=[probe], mode="vline", tooltips=[
             ("column height", "@x{0} layers, @depth{0.000} m"),
             ("force network", "@network{0,0} Pa"), ("mean field", "@meanfield{0,0} Pa"),

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, HoverTool, LinearColorMapper
+from bokeh.models import Circle, ColumnDataSource, HoverTool, LinearColorMapper, Segment
 
 from ..solution import DemCurve, DemStatus, Solution
 from .base import MM, View, f32, styled_figure, update_source
@@ -63,13 +63,14 @@ class ContactMap:
         fig = styled_figure(name, x_label, "height (mm)", match_aspect=True,
                             aspect_scale=1.0, min_width=200)
         fig.grid.visible = False
-        fig.segment("x0", "y0", "x1", "y1", source=self.walls, line_color=WALL_COLOR,
-                    line_width=WALL_WIDTH)
-        fig.circle("x", "y", radius="r", source=self.grains, fill_color=GRAIN_FILL,
-                   line_color=GRAIN_LINE, line_width=0.6)
+        fig.add_glyph(self.walls, Segment(x0="x0", y0="y0", x1="x1", y1="y1", line_color=WALL_COLOR,
+                                          line_width=WALL_WIDTH))
+        fig.add_glyph(self.grains, Circle(x="x", y="y", radius="r", fill_color=GRAIN_FILL,
+                                          line_color=GRAIN_LINE, line_width=0.6))
         mapper = LinearColorMapper(palette=FORCE_PALETTE, low=0.0, high=1.0)
-        segments = fig.segment("x0", "y0", "x1", "y1", source=self.contacts, line_width="lw",
-                               line_color={"field": "fn", "transform": mapper})
+        segments = fig.add_glyph(self.contacts, Segment(
+            x0="x0", y0="y0", x1="x1", y1="y1", line_width="lw",
+            line_color={"field": "fn", "transform": mapper}))
         fig.add_tools(HoverTool(renderers=[segments], line_policy="interp",
                                 tooltips=[("force", "@force{%.4g} N"), ("", "@kind")],
                                 formatters={"@force": "printf"}))

@@ -7,7 +7,7 @@ import html
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource
+from bokeh.models import ColumnDataSource, MultiLine, Quad
 
 from ..solution import Solution
 from .base import (
@@ -55,10 +55,10 @@ class DistributionPlot(View):
                                            name="distribution-references")
         fig = styled_figure("distribution", "f = F / ⟨F⟩", "P(f)", x_range=(0.0, 4.0),
                             y_axis_type="log", y_range=(1e-3, 30.0))
-        fig.quad(left="left", right="right", top="top", bottom=1e-3, source=self.bars,
-                 fill_color="color", fill_alpha=0.45, line_color="color")
-        fig.multi_line("xs", "ys", source=self.references, line_color="color", line_width=3,
-                       line_dash="dash")
+        fig.add_glyph(self.bars, Quad(left="left", right="right", top="top", bottom=1e-3,
+                                      fill_color="color", fill_alpha=0.45, line_color="color"))
+        fig.add_glyph(self.references, MultiLine(xs="xs", ys="ys", line_color="color",
+                                                 line_width=3, line_dash="dash"))
         super().__init__(fig, self.legend)
         self.note = pn.pane.HTML("", margin=(0, 10), sizing_mode="stretch_width",
                                  css_classes=["distribution-note"])

@@ -9,7 +9,7 @@ from __future__ import annotations
 import html
 
 import panel as pn
-from bokeh.models import ColumnDataSource
+from bokeh.models import ColumnDataSource, MultiLine
 
 from ..solution import Solution
 from .base import MM, View, f32, update_source
@@ -32,8 +32,8 @@ class Fig7Fit(View):
         super().__init__()
         self.lines = ColumnDataSource(dict(xs=[], ys=[], color=[], label=[]),
                                       name="fig7-fits")
-        plot.figure.multi_line("xs", "ys", source=self.lines, line_color="color",
-                               line_width=3, line_dash="dotted")
+        plot.figure.add_glyph(self.lines, MultiLine(xs="xs", ys="ys", line_color="color",
+                                                    line_width=3, line_dash="dotted"))
         self.picture = plot.picture  # its lines are on that figure, so in its PNG too
         self.pane = pn.pane.HTML("", sizing_mode="stretch_width", margin=(0, 10),
                                  css_classes=["fig7-fits"])

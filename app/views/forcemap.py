@@ -14,12 +14,16 @@ from __future__ import annotations
 import numpy as np
 import panel as pn
 from bokeh.models import (
+    Circle,
     ColumnDataSource,
     CustomJS,
     HoverTool,
+    Image,
     LinearColorMapper,
     Range1d,
     RangeTool,
+    Scatter,
+    Segment,
 )
 from bokeh.palettes import Inferno256
 from bokeh.plotting import figure
@@ -118,23 +122,23 @@ class ForceMap(View):
                             x_range=Range1d(0.0, 1.0, name="force-map-x"),
                             y_range=Range1d(0.0, 1.0, name="force-map-y"))
         fig.grid.visible = False
-        fig.segment("x0", "y0", "x1", "y1", source=self.frame, line_color="color",
-                    line_width="width")
-        fig.circle("x", "y", radius="r", source=self.grains, fill_color="fill",
-                   line_color=GRAIN_LINE, line_width=0.6)
+        fig.add_glyph(self.frame, Segment(x0="x0", y0="y0", x1="x1", y1="y1", line_color="color",
+                                          line_width="width"))
+        fig.add_glyph(self.grains, Circle(x="x", y="y", radius="r", fill_color="fill",
+                                          line_color=GRAIN_LINE, line_width=0.6))
         # The image maps forces in N, so that its hover reads newtons; its top is f_max.
         self.image_mapper = LinearColorMapper(palette=FORCE_PALETTE, low=0.0, high=1.0,
                                               low_color=TENSION_COLOR)
-        self._image = fig.image("image", "x", "y", "dw", "dh", source=self.image,
-                                color_mapper=self.image_mapper, visible=False)
+        self._image = fig.add_glyph(self.image, Image(image="image", x="x", y="y", dw="dw", dh="dh",
+                                                     color_mapper=self.image_mapper),
+                                    visible=False)
         mapper = LinearColorMapper(palette=FORCE_PALETTE, low=0.0, high=1.0,
                                    low_color=TENSION_COLOR)
-        self._segments = fig.segment(
-            "x0", "y0", "x1", "y1", source=self.contacts, line_width="lw",
-            line_color={"field": "fn", "transform": mapper},
-        )
-        heads = fig.scatter("x", "y", source=self.loads, marker="inverted_triangle",
-                            size=12, fill_color=LOAD_COLOR, line_color=LOAD_COLOR)
+        self._segments = fig.add_glyph(self.contacts, Segment(
+            x0="x0", y0="y0", x1="x1", y1="y1", line_width="lw",
+            line_color={"field": "fn", "transform": mapper}))
+        heads = fig.add_glyph(self.loads, Scatter(x="x", y="y", marker="inverted_triangle", size=12,
+                                                  fill_color=LOAD_COLOR, line_color=LOAD_COLOR))
         fig.add_tools(
             HoverTool(renderers=[self._segments], line_policy="interp",
                       tooltips=[("force", "@force{%.4g} N"), ("under layer", "@row"),
@@ -171,13 +175,14 @@ class ForceMap(View):
                       y_range=Range1d(0.0, 1.0, name="overview-y"), visible=False)
         over.axis.visible = False
         over.grid.visible = False
-        over.segment("x0", "y0", "x1", "y1", source=self.frame, line_color="color",
-                     line_width=1.5)
-        self._over_image = over.image("image", "x", "y", "dw", "dh", source=self.image,
-                                      color_mapper=self.image_mapper, visible=False)
-        self._over_segments = over.segment(
-            "x0", "y0", "x1", "y1", source=self.contacts, line_width=1.0,
-            line_color={"field": "fn", "transform": mapper})
+        over.add_glyph(self.frame, Segment(x0="x0", y0="y0", x1="x1", y1="y1", line_color="color",
+                                           line_width=1.5))
+        image = Image(image="image", x="x", y="y", dw="dw", dh="dh",
+                      color_mapper=self.image_mapper)
+        self._over_image = over.add_glyph(self.image, image, visible=False)
+        self._over_segments = over.add_glyph(self.contacts, Segment(
+            x0="x0", y0="y0", x1="x1", y1="y1", line_width=1.0,
+            line_color={"field": "fn", "transform": mapper}))
         window = RangeTool(y_range=self.figure.y_range)
         window.overlay.fill_color = "#0072b2"
         window.overlay.fill_alpha = 0.15

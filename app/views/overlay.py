@@ -11,7 +11,7 @@ import html
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, HoverTool
+from bokeh.models import ColumnDataSource, HoverTool, MultiLine, Scatter
 
 from ..solution import BaseCurves, DemCurve, EnsembleCurve, FitCurve, Solution
 from .base import View, _nice_ceiling, f32, ints, update_source
@@ -57,11 +57,12 @@ class CurveOverlay(View):
         fig = plot.figure
         self.lines = ColumnDataSource(dict(xs=[], ys=[], label=[], color=[]),
                                       name="overlay-lines")
-        fig.multi_line("xs", "ys", source=self.lines, line_color="color", line_width=3.5)
+        fig.add_glyph(self.lines, MultiLine(xs="xs", ys="ys", line_color="color", line_width=3.5))
         self.points = ColumnDataSource(dict(x=[], y=[], marker=[], line=[], fill=[], label=[]),
                                        name="curve-points")
-        pts = fig.scatter("x", "y", source=self.points, marker="marker", size=11,
-                          line_color="line", fill_color="fill", line_width=2)
+        pts = fig.add_glyph(self.points, Scatter(x="x", y="y", marker="marker", size=11,
+                                                 line_color="line", fill_color="fill",
+                                                 line_width=2))
         fig.add_tools(HoverTool(renderers=[pts], tooltips=[
             ("", "@label"), ("layers", "@x{0}"), ("pressure", "@y{0,0} Pa")]))
         # Under the plot: where the model stops, and what the ensemble's band holds.

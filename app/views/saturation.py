@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, HoverTool, NumeralTickFormatter
+from bokeh.models import ColumnDataSource, HoverTool, MultiLine, NumeralTickFormatter, Scatter
 
 from granpack.saturation import SaturationView
 
@@ -92,21 +92,25 @@ class SaturationPlot(View):
                             "saturation pressure Pₙ (Pa)", x_range=self.x.range,
                             y_range=self.y.range)
         fig.yaxis.formatter = NumeralTickFormatter(format="0,0")
-        fit_lines = fig.multi_line("xs", "ys", source=self.fits, line_color="color",
-                                   line_width=2)
-        model_lines = fig.multi_line("xs", "ys", source=self.model, line_color="color",
-                                     line_width=3, line_dash="dash")
-        pts = fig.scatter("d", "p", source=self.experiments, marker="marker", size=11,
-                          fill_color="fill", line_color="line", line_width=2)
-        marks = fig.scatter("d", "p", source=self.markers, marker="diamond", size=20,
-                            fill_color="color", line_color="black", line_width=1.5)
+        fit_lines = fig.add_glyph(self.fits, MultiLine(xs="xs", ys="ys", line_color="color",
+                                                       line_width=2))
+        model_lines = fig.add_glyph(self.model, MultiLine(xs="xs", ys="ys", line_color="color",
+                                                          line_width=3, line_dash="dash"))
+        pts = fig.add_glyph(self.experiments, Scatter(x="d", y="p", marker="marker", size=11,
+                                                      fill_color="fill", line_color="line",
+                                                      line_width=2))
+        marks = fig.add_glyph(self.markers, Scatter(x="d", y="p", marker="diamond", size=20,
+                                                    fill_color="color", line_color="black",
+                                                    line_width=1.5))
         self._dem3d_join = ColumnDataSource(dict(xs=[], ys=[]), name="dem3d-join")
-        fig.multi_line("xs", "ys", source=self._dem3d_join, line_color=DEM3D_COLOR,
-                       line_width=1.5, line_dash="dotted")
-        model_at = fig.scatter("d", "p", source=self.dem3d_model, marker="diamond", size=18,
-                               fill_color="white", line_color=DEM3D_COLOR, line_width=2.5)
-        dem_at = fig.scatter("d", "p", source=self.dem3d, marker="star", size=24,
-                             fill_color=DEM3D_COLOR, line_color="black", line_width=1.2)
+        fig.add_glyph(self._dem3d_join, MultiLine(xs="xs", ys="ys", line_color=DEM3D_COLOR,
+                                                  line_width=1.5, line_dash="dotted"))
+        model_at = fig.add_glyph(self.dem3d_model, Scatter(x="d", y="p", marker="diamond", size=18,
+                                                        fill_color="white", line_color=DEM3D_COLOR,
+                                                        line_width=2.5))
+        dem_at = fig.add_glyph(self.dem3d, Scatter(x="d", y="p", marker="star", size=24,
+                                                  fill_color=DEM3D_COLOR, line_color="black",
+                                                  line_width=1.2))
         fig.add_tools(
             HoverTool(renderers=[pts], tooltips=[("", "@label"), ("D", "@d{0.0} mm"),
                                                  ("Pₙ", "@p{0,0} Pa")]),

@@ -14,7 +14,7 @@ import html
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, HoverTool, NumeralTickFormatter
+from bokeh.models import ColumnDataSource, HoverTool, NumeralTickFormatter, glyphs
 
 from granpack.silo import WALL_NAMES
 
@@ -64,8 +64,9 @@ class SiloPlot(View):
         lines = []
         for label, column in ((JAKY, "jaky"), (EN, "en"), (MODEL, "model")):
             color, width, dash = STYLES[label]
-            lines.append(fig.line(column, "depth", source=self.source, line_color=color,
-                                  line_width=width, line_dash=dash))
+            line = glyphs.Line(x=column, y="depth", line_color=color, line_width=width,
+                               line_dash=dash)
+            lines.append(fig.add_glyph(self.source, line))
         fig.add_tools(HoverTool(renderers=[lines[-1]], mode="hline", tooltips=[
             ("depth", "@depth{0.00} m"), ("model", "@model{0,0.0} kPa"),
             ("Janssen, EN 1991-4 K", "@en{0,0.0} kPa"), ("Janssen, Jaky K", "@jaky{0,0.0} kPa")]))
