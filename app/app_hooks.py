@@ -16,8 +16,9 @@ def on_server_loaded(server_context: Any) -> None:
     sweep loads on its first call (0.2 to 0.5 s), which would otherwise fall on the
     first student's first picture. The room's guards are in place before any page, and
     each session's page is built off the event loop (``session_build.py``)."""
-    install_room_guards()
-    session_build.install(server_context.application_context.application, serve_into)
+    application = server_context.application_context.application
+    install_room_guards(application)
+    session_build.install(application, serve_into)
     Solver().solve(Scene())
 
 

@@ -424,6 +424,11 @@ class Doors:
     lock, so that the caps hold for the whole server whichever process a request
     reaches; each entry names its process, and the entries of a process that has died
     are dropped. Without it they live in this process's memory.
+
+    There a tab's page and its websocket may reach different processes, and each then
+    makes the session (Bokeh makes one for a websocket whose id it does not hold): the
+    second process is told ``joined``, and the session counts once, under the address
+    that asked for the page, until every process holding it has destroyed its copy.
     """
 
     per_client: int = MAX_PER_CLIENT
@@ -487,6 +492,17 @@ class Doors:
         with self._held() as ledger:
             ledger.unreserve(address)
 
+    def joined(self, session_id: str) -> bool:
+        """A session made in this process for a websocket, whose page another process
+        made: it is held here too, under that page's address. False if no process
+        holds it (it is then not counted here)."""
+        with self._held() as ledger:
+            for owners in ledger.other_owners:
+                if session_id in owners:
+                    ledger.owners[session_id] = owners[session_id]
+                    return True
+        return False
+
     def closed(self, session_id: str) -> None:
         """The session is gone: its place is free."""
         with self._held() as ledger:
@@ -508,9 +524,11 @@ class _Ledger:
         for pending in (self.pending, *self.other_pending):
             for address, n in pending.items():
                 counts[address] = counts.get(address, 0) + n
+        held: dict[str, str] = {}  # a session held by two processes counts once
         for owners in (self.owners, *self.other_owners):
-            for address in owners.values():
-                counts[address] = counts.get(address, 0) + 1
+            held.update(owners)
+        for address in held.values():
+            counts[address] = counts.get(address, 0) + 1
         return counts
 
     def unreserve(self, address: str) -> None:

@@ -36,6 +36,7 @@ from collections.abc import Callable
 from functools import wraps
 from typing import Any
 
+from bokeh.application.handlers.handler import Handler
 from bokeh.document import Document
 from bokeh.model import Model
 from bokeh.server.session import ServerSession
@@ -202,6 +203,27 @@ def _same_site(headers: Any) -> bool:
 
 def _free_place(session_context: Any) -> None:
     doors.closed(session_context.id)
+
+
+class JoinedSessions(Handler):
+    """In a room of several processes: a session this process makes for a websocket
+    whose page another process made is counted as that one (``Doors.joined``) and
+    freed when destroyed here. Public API: a Bokeh application handler, whose
+    ``on_session_created`` Bokeh awaits for every session it makes."""
+
+    async def on_session_created(self, session_context: Any) -> None:
+        if session_context.id in doors.owners or not doors.joined(session_context.id):
+            return  # a page's own session (the doors count it) or one no page made
+
+        async def free_when_destroyed(doc: Document) -> None:
+            doc.on_session_destroyed(_free_place)
+
+        await session_context.with_locked_document(free_when_destroyed)
+        log.info("granpack: session %s joined here; its page was made by another process",
+                 session_context.id)
+
+    def modify_document(self, doc: Document) -> None:
+        """Nothing: the page is built by the application's other handlers."""
 
 
 def install_session_doors() -> None:

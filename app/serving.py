@@ -47,12 +47,15 @@ from .background import JobRunner
 from .panel_workarounds import on_refused_patch
 
 if TYPE_CHECKING:
+    from bokeh.application import Application
+
     from .explorer import Explorer
 
 log = logging.getLogger("granpack.serving")
 if not log.handlers:  # ``panel serve`` configures only Bokeh's own logger
     _handler = logging.StreamHandler(sys.stderr)
-    _handler.setFormatter(logging.Formatter("%(asctime)s %(message)s"))
+    # The process id: with --num-procs each serving process counts its own sessions.
+    _handler.setFormatter(logging.Formatter("%(asctime)s %(process)d %(message)s"))
     log.addHandler(_handler)
     log.setLevel(logging.INFO)
     log.propagate = False
@@ -74,9 +77,9 @@ def redraw_cost(doc: Document) -> float:
     return _costs.get(doc, 0.0)
 
 
-def install_room_guards() -> None:
-    """Everything a served room needs before its first page: what a websocket may send,
-    the caps on sessions, the Host check, and the closed ``/components`` route.
+def install_room_guards(application: Application) -> None:
+    """Everything a served ``application`` needs before its first page: what a websocket
+    may send, the caps on sessions, the Host check, and the closed ``/components`` route.
 
     The caps come from the environment, which ``python -m app.room`` sets; ``panel serve
     app`` alone (one person, who may reload many times within a session's lifetime)
@@ -86,6 +89,8 @@ def install_room_guards() -> None:
     doors.total = int(os.environ.get(MAX_SESSIONS_ENV, sys.maxsize))
     doors.per_client = int(os.environ.get(MAX_PER_CLIENT_ENV, sys.maxsize))
     doors.path = os.environ.get(DOORS_FILE_ENV) or None  # shared by the room's processes
+    if doors.path is not None:  # a page and its websocket may reach different processes
+        application.add(panel_workarounds.JoinedSessions())
     panel_workarounds.install_message_guard(redraw_cost)
     panel_workarounds.install_session_doors()
     panel_workarounds.install_component_guard()
@@ -204,6 +209,12 @@ def attach(explorer: Explorer, page: pn.viewable.Viewable | None = None,
             held.release()
         if gone is not None:  # the handler holds the explorer, which holds the document
             on_refused_patch(gone, None)
+            # A page whose websocket never came (a tab closed at once, a link preview,
+            # or in a room of several processes the other one took it): its models are
+            # still "new", never sent, and Bokeh's destroy leaves that set; the document
+            # is held on by Panel's table of views (its notification area's entry), so
+            # through it every model and the page would stay. Forget them as sent.
+            gone.models.flush_synced()
         del held, gone, shown
         # Bokeh still holds the session's document while it runs this callback; count
         # the survivors once it has let go.

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import os
+
 import pytest
 from bokeh.document import Document
 from bokeh.models import ColumnDataSource, RadioButtonGroup, Slider
@@ -150,6 +153,30 @@ def test_the_doors_count_sessions_by_address_and_in_all():
     assert doors.pending == {} and doors.count() == {"a": 2}
     doors.closed("s2")  # told twice: no harm
     assert doors.count() == {"a": 2}
+
+
+def test_a_session_two_processes_hold_counts_once_until_both_have_let_it_go(tmp_path):
+    # A room of two processes: the page of session s1 was made by the other one (a live
+    # process stands for it), and its websocket reached this one, which made it again.
+    path = tmp_path / "doors.json"
+    other = str(os.getppid())
+    path.write_text(json.dumps({other: {"owners": {"s1": "a"}, "pending": {}}}))
+    doors = guards.Doors(per_client=2, total=3, path=str(path))
+    assert not doors.joined("s9")  # no process made its page: not counted here
+    assert doors.joined("s1")
+    assert doors.count() == {"a": 1}  # held by both processes, counted once
+    doors.admit("a")
+    doors.opened("a", "s2")
+    with pytest.raises(guards.RoomFull) as full:
+        doors.admit("a")
+    assert full.value.status == 429
+    # The other process destroys its copy, never used; the websocket's still counts.
+    shared = json.loads(path.read_text())
+    shared[other]["owners"].clear()
+    path.write_text(json.dumps(shared))
+    assert doors.count() == {"a": 2}
+    doors.closed("s1")
+    assert doors.count() == {"a": 1}
 
 
 def test_a_value_past_the_apps_own_bounds_goes_to_the_refusal_handler(page):

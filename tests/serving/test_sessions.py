@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import urllib.request
+
 import pytest
 from served import FIND, SEND, STATUS, open_explorer, scene, wait_for_scene
 
@@ -55,4 +57,16 @@ def test_a_closed_tab_frees_its_explorer(server, browser):
     finally:
         mark = len(server.log())
         b_context.close()
+    assert server.wait_for_closed(mark) == 0
+
+
+def test_a_page_whose_websocket_never_came_frees_its_explorer(server):
+    """A page fetched and never drawn (a tab closed at once, a link preview; in a room
+    of several processes, the page's process when the websocket reached another) has
+    its session built: when that session is destroyed, its explorer goes too."""
+    server.wait_until_idle()
+    mark = len(server.log())
+    with urllib.request.urlopen(server.url, timeout=60) as answer:
+        assert answer.status == 200
+    server.wait_for_log(r"session \S+ opened; 1 explorer\(s\) alive", mark)
     assert server.wait_for_closed(mark) == 0
