@@ -23,7 +23,7 @@ last room runs beside one hostile session, which as fast as it can sends message
 deepest scene the explorer draws with "compare: other loads" (m = 5, 10 000 layers),
 without waiting for a redraw; the rooms' redraw p95 are printed side by side.
 
-    python benchmarks/load.py [--sessions 20] [--moves 100] [--no-hostile]
+    python benchmarks/load.py [--sessions 20] [--moves 100] [--no-hostile] [--num-procs 2]
 
 A benchmark, not a test: it asserts nothing, it prints.
 """
@@ -65,11 +65,12 @@ MOVES = (("phi", 15.0, 16.0), ("eps", 15.0, 14.0), ("m", 10, 11), ("layers", 60,
          ("magnitude", 100.0, 110.0))
 
 
-def serve(port: int, log: Path, extra: list[str]) -> subprocess.Popen:
-    """The room command on ``port`` (with ``extra`` options: then ``panel serve app``
-    with the room's session lifetime), answering."""
+def serve(port: int, log: Path, extra: list[str], procs: int = 1) -> subprocess.Popen:
+    """The room command on ``port`` with ``procs`` serving processes (with ``extra``
+    options: then ``panel serve app`` with the room's session lifetime), answering."""
     command = (room_command(port, "--max-per-client", str(BENCH_CAP),
-                            "--max-sessions", str(BENCH_CAP)) if not extra else
+                            "--max-sessions", str(BENCH_CAP), "--num-procs", str(procs))
+               if not extra else
                panel_serve_command(port, "--unused-session-lifetime", str(LIFETIME_MS),
                                    "--check-unused-sessions", str(CHECK_MS), *extra))
     return start_served(command, port, log)
@@ -247,14 +248,27 @@ def p95(values: list[float]) -> float:
 
 
 def wait_for_cleanup(log: Path, closed: int) -> int:
-    """Wait until ``closed`` sessions have been cleaned up; explorers still alive."""
+    """Wait until ``closed`` sessions have been cleaned up; explorers still alive, in
+    all serving processes (each logs its own count after its process id)."""
     deadline = time.monotonic() + 3 * (LIFETIME_MS + CHECK_MS) / 1e3
     while True:
-        counts = re.findall(r"closed; (\d+) explorer\(s\) alive", log.read_text())
-        if (len(counts) >= closed and counts[-1] == "0") or time.monotonic() > deadline:
+        lines = re.findall(r"(\d+) granpack: session \S+ closed; (\d+) explorer\(s\) alive",
+                           log.read_text())
+        alive = sum(int(n) for n in dict(lines).values())  # the last count of each
+        if (len(lines) >= closed and alive == 0) or time.monotonic() > deadline:
             time.sleep(1.0)  # the last clean-up's garbage collection has run by now
-            return int(counts[-1]) if counts else -1
+            return alive if lines else -1
         time.sleep(0.5)
+
+
+def server_mb(pid: int, field: str = "VmRSS") -> float:
+    """A memory figure of the server: of process ``pid`` and the processes serving from
+    it (``--num-procs``: forked, so they run the room's command line; the DEM's
+    workers are spawned and do not), MB. Of ``VmHWM``: the sum of each one's peak."""
+    children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    serving = [int(c) for c in children
+               if "app.room" in Path(f"/proc/{c}/cmdline").read_text()]
+    return sum(memory_mb(p, field) for p in (pid, *serving))
 
 
 def main() -> None:
@@ -266,6 +280,8 @@ def main() -> None:
                              "the last beside the hostile session")
     parser.add_argument("--no-hostile", action="store_true",
                         help="no hostile session beside the last room")
+    parser.add_argument("--num-procs", type=int, default=1,
+                        help="serving processes (the room's --num-procs)")
     parser.add_argument("--threads", type=int, default=0,
                         help="panel serve --num-threads (0: the room command, none)")
     args = parser.parse_args()
@@ -273,15 +289,15 @@ def main() -> None:
     port = free_port()
     url = f"http://127.0.0.1:{port}/app"
     extra = ["--num-threads", str(args.threads)] if args.threads else []
-    server = serve(port, log, extra)
+    server = serve(port, log, extra, args.num_procs)
     rounds = []
     try:
         time.sleep(2.0)
-        idle = memory_mb(server.pid)
+        idle = server_mb(server.pid)
         # One tab opened and closed first: the app's modules are imported on first use.
         asyncio.run(room(url, 1, 1))
         alive = wait_for_cleanup(log, 1)
-        warm = memory_mb(server.pid)
+        warm = server_mb(server.pid)
         # Then a whole room, briefly: the first of everything (compiled sweeps, caches)
         # is not a room's cost.
         asyncio.run(room(url, args.sessions, 5))
@@ -290,17 +306,18 @@ def main() -> None:
         for i in range(args.rounds):
             attacked = not args.no_hostile and i == args.rounds - 1 and args.rounds > 1
             students, wall = asyncio.run(room(url, args.sessions, args.moves, attacked))
-            peak = memory_mb(server.pid, "VmHWM")
+            peak = server_mb(server.pid, "VmHWM")
             closed += args.sessions
             alive = wait_for_cleanup(log, closed)
-            rounds.append((students, wall, peak, memory_mb(server.pid), alive, attacked))
+            rounds.append((students, wall, peak, server_mb(server.pid), alive, attacked))
         text = log.read_text()
     finally:
         server.terminate()
         server.wait(timeout=30)
 
     print(f"{args.rounds} x {args.sessions} sessions at once, {args.moves} slider moves "
-          f"each, one server{f' with --num-threads {args.threads}' if args.threads else ''}")
+          f"each, one server of {args.num_procs} process(es)"
+          f"{f' with --num-threads {args.threads}' if args.threads else ''}")
     print(f"server memory (RSS): idle {idle:.0f} MB, after one session {warm:.0f} MB")
     all_errors = server_errors(text)
     p95s = {}
