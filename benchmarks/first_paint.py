@@ -3,11 +3,11 @@
 Serves the explorer (``python -m app.room``) and the bare Panel page of
 ``benchmarks/join.py`` (a FastListTemplate with a sidebar of 8 sliders and two Bokeh
 plots, one of 1200 segments, by plain ``panel serve``), and opens each in a fresh
-Chromium context ``--loads`` times, one after another. A load is timed from the
-navigation's start to the moment BokehJS has rendered every view of the document
-(``Document.is_idle``), then two animation frames: the first picture is on the screen.
-Prints the median and the spread of each, and the explorer's median over the bare
-page's (the target: 1.3 x or less).
+Chromium context ``--loads`` times, in turn (one of each, then again). A load is timed
+from the navigation's start to the moment BokehJS has rendered every view of the
+document (``Document.is_idle``), then two animation frames: the first picture is on the
+screen. Prints the median and the spread of each, and the explorer's median over the
+bare page's (the target: 1.3 x or less).
 
     python benchmarks/first_paint.py [--loads N] [--query "?m=20&layers=200"]
 
@@ -93,9 +93,12 @@ def main() -> None:
             plain = f"http://127.0.0.1:{bare_port}/bare"
             for url in (explorer, plain):  # the first of everything: imports, caches
                 loads(browser, url, 1)
-            ours = say(f"explorer {args.query or '(default scene)'}",
-                       loads(browser, explorer, args.loads))
-            theirs = say("bare Panel page", loads(browser, plain, args.loads))
+            # In turn, one of each: a machine whose speed drifts during the run slows
+            # both alike, and the ratio holds.
+            pairs = [(loads(browser, explorer, 1)[0], loads(browser, plain, 1)[0])
+                     for _ in range(args.loads)]
+            ours = say(f"explorer {args.query or '(default scene)'}", [a for a, _ in pairs])
+            theirs = say("bare Panel page", [b for _, b in pairs])
             print(f"explorer / bare page: {ours / theirs:.2f} x")
             browser.close()
     finally:
