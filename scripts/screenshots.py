@@ -7,7 +7,9 @@ in Debian's Chromium and writes
   classroom projector or a laptop),
 * ``explorer-phone.png``: the same on a phone, 390 x 844, the top of the page, and
 * ``explorer-refused.png``: eps = 40 typed in at 1366 x 768, refused with the model's
-  reason,
+  reason, and
+* ``explorer-projector.png``: the default scene in presenter mode on a 1280 x 720
+  projector,
 
 to ``assets/`` (or ``--out``). ``--full`` also writes the phone's whole page as
 ``explorer-phone-full.png``, to look at, not for the README. From the repository root:
@@ -36,6 +38,9 @@ from tests.harness import (  # noqa: E402
 
 VIEWPORT = {"width": 1366, "height": 768}
 PHONE = {"width": 390, "height": 844}
+PROJECTOR = {"width": 1280, "height": 720}
+#: Type and lines for the back of a room.
+PRESENTER = "?presenter=1"
 #: The page has drawn once the status bar's source counts a picture.
 DRAWN = ("() => window.Bokeh && Bokeh.documents.length > 0 && "
          "Bokeh.documents[0].get_model_by_name('status').data.redraw[0] > 0")
@@ -92,6 +97,16 @@ def shoot(url: str, out: Path, full: bool = False) -> list[Path]:
             page.mouse.move(5, VIEWPORT["height"] - 10)
             page.wait_for_timeout(500)
             written.append(out / "explorer-refused.png")
+            page.screenshot(path=str(written[-1]))
+            page.close()
+
+            page = browser.new_page(viewport=PROJECTOR)
+            page.set_default_timeout(WAIT_MS)
+            page.goto(url + PRESENTER)
+            page.wait_for_function(DRAWN)
+            page.mouse.move(2, PROJECTOR["height"] - 2)
+            page.wait_for_timeout(800)
+            written.append(out / "explorer-projector.png")
             page.screenshot(path=str(written[-1]))
         finally:
             browser.close()
