@@ -3,10 +3,25 @@
 from __future__ import annotations
 
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from served import WAIT_MS, open_explorer, start_server, stop_server
 
 from app.page import DISCONNECTED
 from tests.harness import FIND_DEEP
+
+#: What the page holds when no notice came: every toast's text, and whether Panel's
+#: notification area is in the document with the disconnect event it answers.
+SEEN = """() => {
+  const toasts = [];
+  const walk = (root) => { for (const el of root.querySelectorAll('*')) {
+    if (el.classList.contains('notyf__message')) toasts.push(el.textContent);
+    if (el.shadowRoot) walk(el.shadowRoot); } };
+  walk(document);
+  const area = Bokeh.documents[0].get_model_by_name('notifications');
+  let events = null;
+  try { events = Object.keys(area.data.js_events); } catch (error) { events = String(error); }
+  return JSON.stringify({toasts, area: area !== null, events});
+}"""
 
 
 @pytest.mark.browser
@@ -20,10 +35,14 @@ def test_a_killed_server_leaves_a_notice_on_the_page(browser, tmp_path):
             server.process.wait(timeout=30)
             # Panel's toast says it, and then counts down to its reconnection attempts in
             # the same element: wait for the words wherever the page holds them.
-            page.wait_for_function("(words) => {" + FIND_DEEP + """
-                return findDeep(document, (el) => el.classList.contains('notyf__message')
-                                && el.textContent.includes(words)) !== null; }""",
-                                   arg=DISCONNECTED.split(":")[0], timeout=WAIT_MS)
+            try:
+                page.wait_for_function("(words) => {" + FIND_DEEP + """
+                    return findDeep(document, (el) => el.classList.contains('notyf__message')
+                                    && el.textContent.includes(words)) !== null; }""",
+                                       arg=DISCONNECTED.split(":")[0], timeout=WAIT_MS)
+            except PlaywrightTimeout:
+                raise AssertionError(f"no notice within {WAIT_MS} ms; {page.evaluate(SEEN)}"
+                                     f"\nserver log:\n{server.log()[-2000:]}") from None
             assert "Reload the page" in DISCONNECTED
         finally:
             context.close()
