@@ -435,11 +435,10 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
         fitted = [item for item in items if getattr(item, "key", None) == FIT]
         items = [item for item in items if getattr(item, "key", None) != FIT]
         fit_card.later.add(*fitted)
-        if shown.built(key):  # what it shows, for a screen reader; a tab built later
-            items = [*items, shown.status.sentence_of(key)]  # gets it then
+        items = [*items, shown.status.sentence_of(key)]  # what it shows, for a screen reader
         # On a phone the tab grows to hold the plot and the text under it.
-        tabs.append((title, pn.Column(*items, sizing_mode="stretch_both",
-                                      stylesheets=[NARROW_GROW])))
+        tabs.append((title, items[0] if len(items) == 1 else pn.Column(
+            *items, sizing_mode="stretch_both", stylesheets=[NARROW_GROW])))
         keys.append(key)
     plots = pn.Tabs(
         *tabs, sizing_mode="stretch_both", min_height=540, dynamic=False,
@@ -454,14 +453,8 @@ def build_page(query: dict[str, str] | None = None, views: Views | None = None,
     explorer.param.watch(show_fig7, "caption")
     silo_at = keys.index(SiloPlot.key)
     Later(silo_box, plots, "active", lambda active: active == silo_at, *silo_parts)
-    # A tab's views are built and drawn when it is first shown (lazy Views), and its
-    # sentence put under them.
-    def open_tab(event: param.parameterized.Event) -> None:
-        key = keys[event.new]
-        if shown.show(key, explorer.solution):
-            shown.holder(key).append(shown.status.sentence_of(key))
-
-    plots.param.watch(open_tab, "active")
+    # A tab's views are built and drawn when it is first shown (lazy Views).
+    plots.param.watch(lambda e: shown.show(keys[e.new], explorer.solution), "active")
     # The silo is computed only while its tab is shown.
     plots.param.watch(lambda e: explorer.show_silo(e.new == silo_at), "active")
     # Side by side on a wide screen, the tabs a little wider than the map; on a narrow

@@ -33,17 +33,11 @@ def test_a_tab_shown_is_built_with_the_solution_on_screen_and_follows_it_after()
     explorer, tabs = page.explorer, _tabs(page)
     explorer.scene.phi = 21.0  # a redraw while the tab is not built
     at = [c.tab for c in registered() if c.tab is not None].index("Fig. 7")
-    status = explorer.views.status
-    assert "saturation" not in status.sentences  # nothing of the tab before it is shown
     tabs.active = at
     saturation = explorer.views.saturation
     assert saturation is not None and explorer.views.fig7fit is not None
     assert saturation.solution is explorer.solution
-    held = explorer.views.holder("saturation").objects
-    assert held[0] is saturation.__panel__()
-    # Under the views, the sentence that says what the tab shows.
-    assert held[-1] is status.sentences["saturation"]
-    assert held[-1].text.startswith("Saturation pressure against container diameter")
+    assert explorer.views.holder("saturation").objects[0] is saturation.__panel__()
     eager = Explorer(explorer.scene.__class__(**explorer.good))
     assert saturation.csv() == eager.views.saturation.csv()  # the same picture
     explorer.scene.phi = 22.0  # a built tab is redrawn with the others
