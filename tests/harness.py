@@ -149,6 +149,16 @@ FIND_DEEP = """
     return null;
   };
 """
+#: Every element of the page in document order, inside shadow roots too (a script's text).
+ALL_DEEP = """
+  const allDeep = (root, found = []) => {
+    for (const el of root.querySelectorAll('*')) {
+      found.push(el);
+      if (el.shadowRoot) allDeep(el.shadowRoot, found);
+    }
+    return found;
+  };
+"""
 
 
 # -- Bokeh's websocket protocol, spoken directly ------------------------------------------

@@ -8,17 +8,14 @@ import pytest
 from playwright.sync_api import Browser, Page
 
 from tests.browser.test_page_browser import LAPTOP, PHONE, opened
-from tests.harness import FIND_DEEP
+from tests.harness import ALL_DEEP, FIND_DEEP
 
 PROJECTOR = {"width": 1280, "height": 720}
 #: Words (runs holding a letter or digit) of the text drawn inside the first screen,
 #: leaving out what is folded (a closed <details>) or out of sight (the sentences kept
 #: for screen readers); and the share of the screen covered by visible plots.
-FIRST_SCREEN = """() => {""" + FIND_DEEP + """
-  const W = innerWidth, H = innerHeight, all = [];
-  const walk = (root) => { for (const el of root.querySelectorAll('*')) {
-    all.push(el); if (el.shadowRoot) walk(el.shadowRoot); } };
-  walk(document);
+FIRST_SCREEN = """() => {""" + ALL_DEEP + """
+  const W = innerWidth, H = innerHeight, all = allDeep(document);
   const up = (el) => el.parentElement || (el.getRootNode() && el.getRootNode().host);
   const shown = (el) => { if (!el.checkVisibility({opacityProperty: true,
                                                    visibilityProperty: true})) return false;
@@ -115,14 +112,13 @@ def test_the_first_screen_holds_at_most_80_words(browser, server, viewport):
 
 
 #: Boxes of the open about sheet and of every visible plot, viewport coordinates.
-SHEET_AND_PLOTS = """() => {""" + FIND_DEEP + """
+SHEET_AND_PLOTS = """() => {""" + ALL_DEEP + """
   const sheets = [], plots = [];
-  const walk = (root) => { for (const el of root.querySelectorAll('*')) {
+  for (const el of allDeep(document)) {
     const b = el.getBoundingClientRect(), box = [b.left, b.top, b.right, b.bottom];
     if (el.matches('details.about[open] > .sheet')) sheets.push(box);
     if (el.classList.contains('bk-Figure') && el.checkVisibility() && b.width > 20) plots.push(box);
-    if (el.shadowRoot) walk(el.shadowRoot); } };
-  walk(document);
+  }
   return {sheets, plots};
 }"""
 

@@ -7,16 +7,13 @@ from playwright.sync_api import TimeoutError as PlaywrightTimeout
 from served import WAIT_MS, open_explorer, start_server, stop_server
 
 from app.page import DISCONNECTED
-from tests.harness import FIND_DEEP
+from tests.harness import ALL_DEEP, FIND_DEEP
 
 #: What the page holds when no notice came: every toast's text, and whether Panel's
 #: notification area is in the document with the disconnect event it answers.
-SEEN = """() => {
-  const toasts = [];
-  const walk = (root) => { for (const el of root.querySelectorAll('*')) {
-    if (el.classList.contains('notyf__message')) toasts.push(el.textContent);
-    if (el.shadowRoot) walk(el.shadowRoot); } };
-  walk(document);
+SEEN = "() => {" + ALL_DEEP + """
+  const toasts = allDeep(document).filter((el) => el.classList.contains('notyf__message'))
+    .map((el) => el.textContent);
   const area = Bokeh.documents[0].get_model_by_name('notifications');
   let events = null;
   try { events = Object.keys(area.data.js_events); } catch (error) { events = String(error); }
