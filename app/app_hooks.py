@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from . import session_build
-from .page import serve_into
+from .page import frame_into, serve_into
 from .scene import Scene
 from .serving import install_room_guards
 from .solve import Solver
@@ -18,7 +18,7 @@ def on_server_loaded(server_context: Any) -> None:
     each session's page is built off the event loop (``session_build.py``)."""
     application = server_context.application_context.application
     install_room_guards(application)
-    session_build.install(application, serve_into)
+    session_build.install(application, frame_into, serve_into)
     Solver().solve(Scene())
 
 

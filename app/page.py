@@ -130,7 +130,20 @@ def serve_into(doc: Document) -> None:
     """Build the explorer's page into ``doc``, a served session's new document, with
     Panel's current document set to it (``session_build.py`` does it on a worker)."""
     configure()
-    build_page().server_doc(doc, title=TITLE)
+    build_page().server_doc(doc, title=TITLE, location=False)
+
+
+def frame_into(doc: Document) -> None:
+    """What the page's HTML needs before the page is built into ``doc`` (Panel's current
+    document): its extensions, template and title, and a root in the page's place, with
+    the roots Panel adds beside it (the notifications').
+
+    Neither has Panel's address-bar model (``location=False``): the page keeps its
+    address itself (``StatusBar.follow_address_bar``), and Panel's would parse the link's
+    values as numbers first, and fail on one of 20,000 digits."""
+    configure()
+    _meta_viewport()
+    pn.Column(sizing_mode="stretch_both").server_doc(doc, title=TITLE, location=False)
 
 
 def configure() -> None:

@@ -20,6 +20,12 @@ the behaviour it needs (``tests/serving/test_panel_behaviours.py``,
   route imports whatever module the URL names; only modules already loaded are served.
   Tested: such a URL for a module not loaded gets 404 and the module is not imported.
 
+Two functions set what Panel keeps of a session's document, for a page built on the
+build worker after its session exists (``session_build.py``): :func:`local_stylesheets`
+(Panel's ``LOCAL_DIST`` and the document's ``dist_url`` template variable) and
+:func:`claim_for_thread` (Panel's table of each document's thread). Tested: every
+stylesheet of a page is the server's own, and a finished ensemble reaches its page.
+
 Everything else is public: the server's settings (``room.py``), the session lifecycle
 (``Document.on_session_destroyed``, ``DocumentReady``), ``param.watch`` and
 ``pn.io.hold``. Two other kinds of knowledge of Bokeh's insides each live in one place:
@@ -43,7 +49,9 @@ from bokeh.server.session import ServerSession
 from bokeh.server.util import check_allowlist
 from bokeh.server.views.session_handler import SessionHandler
 from bokeh.server.views.ws import WSHandler
+from panel.io.resources import LOCAL_DIST
 from panel.io.server import ComponentResourceHandler
+from panel.io.state import set_curdoc, state
 from tornado.ioloop import IOLoop
 from tornado.web import HTTPError
 
@@ -288,3 +296,36 @@ def install_component_guard() -> None:
 
     guarded.granpack_guard = True  # type: ignore[attr-defined]
     ComponentResourceHandler.parse_url_path = guarded  # type: ignore[method-assign]
+
+
+# -- Panel's stylesheets, for a page built before (or without) its HTML ----------------------
+
+def local_stylesheets(doc: Document) -> None:
+    """Have the models Panel makes for ``doc`` take its stylesheets from this server.
+
+    Panel gives each model the stylesheets of its CDN and points them at the server's
+    copies (``static/extensions/panel/``) from the document's ``dist_url`` template
+    variable, which its page handler sets when it writes the page's HTML. A page built
+    without that HTML first (made for a websocket in another process of the room, or
+    built while its HTML is written) would load them from the CDN: from nowhere, for a
+    class without the internet. The value is the page handler's own."""
+    with set_curdoc(doc):
+        rel_path = state.rel_path
+    doc.template_variables.setdefault(
+        "dist_url", f"{rel_path}/{LOCAL_DIST}" if rel_path else LOCAL_DIST)
+
+
+# -- the thread Panel takes a document to be served from ----------------------------------------
+
+def claim_for_thread(doc: Document, thread_id: int) -> None:
+    """Have Panel take ``doc`` to be served from thread ``thread_id`` (the event loop's).
+
+    Panel notes the thread that last put a page into a served document
+    (``state._thread_id_``, set by ``server_doc``), and from any other thread it defers a
+    change to the next tick and refuses ``pn.io.unlocked``. A page built on the build
+    worker after its session exists would leave the worker noted, and every redraw on
+    the loop would then be taken for one from a foreign thread: a finished ensemble's
+    band, sent under ``unlocked``, would not reach the page. Tested by
+    ``tests/serving/test_sessions.py::test_two_sessions_keep_their_own_scenes``.
+    """
+    state._thread_id_[doc] = thread_id

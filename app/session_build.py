@@ -6,26 +6,31 @@ Built there, a page (about a second of Python: the explorer, its first solve, so
 Bokeh models) freezes every other session of the process meanwhile, and a class that
 opens the link at once waits in a queue while the teacher's page stops answering.
 
-:class:`BuildOffLoop` is a Bokeh application handler (``bokeh.application.handlers``,
-added to the served application from ``app_hooks.on_server_loaded``) whose
-``on_session_created`` builds the page into the new document on one worker thread, with
-Panel's current document set to it; Bokeh's ``SessionContext.with_locked_document``
-hands the document over, and no one else holds it before the session exists.
-``main.py`` then finds the page in the document and adds nothing. The event loop keeps
-serving the other sessions meanwhile: the build holds Python's lock only between the
-interpreter's switches (5 ms), and granpack's compiled sweep releases it.
+The page is built after its HTML has gone out, on one worker thread, so that the browser
+loads BokehJS (1 to 1.5 s) while the page is built instead of after. :class:`BuildOffLoop`
+is a Bokeh application handler (``bokeh.application.handlers``, added to the served
+application from ``app_hooks.on_server_loaded``). Its ``on_session_created`` gives the
+new document only what Bokeh's HTML reads of it (``page.frame_into``: the extensions,
+the template, the title, a root in the page's place), a few milliseconds on the loop,
+and adds the build as a next-tick callback of the document, which Bokeh runs holding
+the session's lock. The page's pull of its document waits for that lock, so it never
+finds the frame. The build clears the frame and builds the page on the worker, with
+Panel's current document set to it; ``main.py`` finds the page's root there and adds
+nothing. The event loop keeps serving the other sessions meanwhile: the build holds
+Python's lock only between the interpreter's switches, and granpack's compiled sweep
+releases it.
 
 Bokeh's check of each new document (``settings.perform_document_validation``: a walk
 over every model, about a tenth of the build, whose only finding here is the empty
 boxes that hold the controls put on the page later) is left off; the tests check the
 built page instead (``tests/test_app_page.py``).
 
-What stays on the loop is Bokeh's: sending the built document to the page (serialising
-its models, about a quarter of a session's cost) and each redraw's changed columns.
+Bokeh serialises a document for the page's pull on the loop (0.15 s for the explorer):
+the build worker serialises it ahead (:func:`serialise_ahead`), so that the pull only
+sends it. What stays on the loop is the frame, sending the document, and each redraw.
 While a build runs, the loop waits for Python's lock after each socket event; the room
 shortens the interpreter's switch interval from 5 to 1 ms (:data:`SWITCH_S`) so that it
-waits less: 20 tabs opened at once beside a session moving a slider, that session's
-longest wait went from 2.9 to 1.9 s (2026-12-17, 2 cores, one run each).
+waits less.
 
 One worker a process: builds then finish in the order their tabs asked, so a class's
 first tabs are drawn first; two builds at once would each take twice as long.
@@ -39,14 +44,18 @@ import asyncio
 import logging
 import os
 import sys
+import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from functools import partial
 from typing import Any
 
 from bokeh.application.handlers.handler import Handler
 from bokeh.document import Document
 from bokeh.settings import settings
 from panel.io.state import set_curdoc
+
+from .panel_workarounds import claim_for_thread, local_stylesheets
 
 log = logging.getLogger("granpack.serving")
 #: Set in the server's environment: every page built on the event loop (for comparison).
@@ -67,46 +76,92 @@ def _pool() -> ThreadPoolExecutor:
 
 
 class BuildOffLoop(Handler):
-    """Builds each new session's page with ``build(doc)`` on the build worker.
+    """Builds each new session's page with ``build(doc)`` on the build worker, after
+    Bokeh has sent the page's HTML.
 
-    ``build`` fills the document (``doc.add_root``) and is run with Panel's current
-    document set to ``doc``. A build that raises is logged and left to ``main.py``,
-    which builds the page on the loop.
+    When a session is made, its document gets only a placeholder root and its ``title``:
+    enough for Bokeh's HTML, which names the roots' places and the scripts, and holds no
+    model. The build waits for the worker as a next-tick callback of the document, which
+    Bokeh runs holding the session's lock: the page's request for its document (sent once
+    the browser has loaded BokehJS) waits for the build, never finds the placeholder. So
+    the browser loads its scripts while the page is built, instead of after.
+
+    ``build`` clears the document, fills it (``doc.add_root``, its page root first, in
+    the placeholder's place) and is run with Panel's current document set to ``doc``. A
+    build that raises is logged and made again on the loop, where it shows what fails.
     """
 
-    def __init__(self, build: Callable[[Document], None]) -> None:
+    def __init__(self, frame: Callable[[Document], None],
+                 build: Callable[[Document], None]) -> None:
         super().__init__()
+        self._frame = frame
         self._build = build
 
-    def _build_into(self, doc: Document) -> None:
+    def _build_into(self, doc: Document, loop_thread: int) -> None:
+        with set_curdoc(doc):
+            doc.clear()
+            self._build(doc)
+        claim_for_thread(doc, loop_thread)  # the page is served from the loop's thread
+        serialise_ahead(doc)
+
+    async def _build_later(self, doc: Document) -> None:
+        loop_thread = threading.get_ident()
         try:
-            with set_curdoc(doc):
-                self._build(doc)
-        except BaseException:
-            doc.clear()  # main.py builds a page only into an empty document
-            raise
+            await asyncio.get_running_loop().run_in_executor(
+                _pool(), self._build_into, doc, loop_thread)
+        except Exception:
+            log.exception("granpack: a page failed to build off the loop; built on it")
+            self._build_into(doc, loop_thread)
 
     async def on_session_created(self, session_context: Any) -> None:
-        loop = asyncio.get_running_loop()
+        async def framed(doc: Document) -> None:
+            with set_curdoc(doc):
+                self._frame(doc)
+            local_stylesheets(doc)
+            doc.add_next_tick_callback(partial(self._build_later, doc))
 
-        def on_worker(doc: Document) -> asyncio.Future:
-            return loop.run_in_executor(_pool(), self._build_into, doc)
-
-        try:
-            await session_context.with_locked_document(on_worker)
-        except Exception:  # main.py builds it again, on the loop, and shows what fails
-            log.exception("granpack: the page of session %s failed to build off the loop",
-                          session_context.id)
+        await session_context.with_locked_document(framed)
 
     def modify_document(self, doc: Document) -> None:
-        """Nothing: the page is in ``doc`` already (or ``main.py`` built it)."""
+        """Nothing: the page is built into ``doc`` later (or ``main.py`` built it)."""
 
 
-def install(application: Any, build: Callable[[Document], None]) -> None:
+def serialise_ahead(doc: Document) -> None:
+    """Serialise ``doc`` now, for the first time its page pulls it.
+
+    Bokeh answers a page's pull of its document (``PULL-DOC-REPLY``) with
+    ``doc.to_json()``, on the event loop: about 0.15 s for the explorer's page, during
+    which every other session waits. Called on the build worker, this serialises the page
+    there and has the document's next ``to_json()`` return that, unless the document has
+    changed since (any change it reports, ``Document.on_change``) or is held: then, and
+    for every later call, ``to_json`` serialises as it always does. Should Bokeh ever
+    answer a pull some other way, the page only loses the head start.
+    """
+    ahead = doc.to_json()
+
+    def changed(event: Any) -> None:
+        forget()
+
+    def forget() -> None:
+        if vars(doc).pop("to_json", None) is not None:
+            doc.remove_on_change(changed)
+
+    def first_pull(*, deferred: bool = True) -> Any:
+        forget()
+        if deferred and doc.callbacks.hold_value is None:
+            return ahead
+        return doc.to_json(deferred=deferred)
+
+    doc.to_json = first_pull  # type: ignore[method-assign]
+    doc.on_change(changed)
+
+
+def install(application: Any, frame: Callable[[Document], None],
+            build: Callable[[Document], None]) -> None:
     """Add a :class:`BuildOffLoop` handler to Bokeh's served ``application``, leave
     Bokeh's check of each new document off and shorten the switch interval; none of it
     if ``GRANPACK_BUILD_ON_LOOP`` is set."""
     if not os.environ.get(BUILD_ON_LOOP_ENV):
-        application.add(BuildOffLoop(build))
+        application.add(BuildOffLoop(frame, build))
         settings.perform_document_validation.set_value(False)
         sys.setswitchinterval(SWITCH_S)

@@ -192,7 +192,14 @@ class BokehClient:
         its session as BokehJS does; returns once the server has said ACK. ``timeout``
         (s) for the page, the websocket's handshake and the ACK each."""
         url = server if isinstance(server, str) else server.url
-        token = await cls.token(url + query, timeout)
+        return await cls.connect(url, await cls.token(url + query, timeout), timeout)
+
+    @classmethod
+    async def connect(cls, url: str, token: str,
+                      timeout: float = WAIT_MS / 1e3) -> BokehClient:
+        """Connect to the session of ``token`` at ``url`` as BokehJS does, whether or not
+        the server still holds it (it makes it again from the token); returns once the
+        server has said ACK."""
         ws = HTTPRequest(url.replace("http://", "ws://") + "/ws", connect_timeout=timeout,
                          request_timeout=timeout)
         client = cls(await websocket_connect(ws, subprotocols=["bokeh", token],

@@ -63,6 +63,7 @@ async def pinger(server: Server, stop: asyncio.Event, every: float = 0.05,
     """A third connection that asks the server for its info every ``every`` s until
     ``stop``: the time of each answer. ``ready`` is set once it counts."""
     client = await Client.open(server)
+    await client.document()  # its page is built by the time it is pulled
     for _ in range(3):  # the server's work of opening this very session, not counted
         await client.ping()
         await asyncio.sleep(every)
@@ -269,10 +270,13 @@ def test_many_clicks_in_one_message_hold_up_nobody(server, clicks):
 
 def test_a_flood_of_moves_is_paced_and_ends_on_the_last_value(server):
     async def flood() -> tuple[list[float], str]:
-        stop = asyncio.Event()
-        ping = asyncio.ensure_future(pinger(server, stop))
+        stop, ready = asyncio.Event(), asyncio.Event()
+        # The flooding session is opened first: what is measured is what its moves cost
+        # the others, not the building of a session.
         client = await Client.open(server, "?m=5&layers=20000")
         slider = model_in(await client.document(), "layers", "Slider")
+        ping = asyncio.ensure_future(pinger(server, stop, ready=ready))
+        await ready.wait()
         for layers in range(19_000, 19_200):
             await client.patch(changed(slider, "value", layers))
         content = await client.wait_for("layers=19199&", timeout=60)

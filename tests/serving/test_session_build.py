@@ -10,6 +10,7 @@ from collections.abc import Iterator
 
 import pytest
 from served import Client, Server, model_in, start_server, stop_server
+from tornado.httpclient import AsyncHTTPClient
 
 from app.session_build import BUILD_ON_LOOP_ENV
 from tests.harness import run_on_own_loop
@@ -20,8 +21,10 @@ LINKS = ["", "?m=0&phi=20", "?load=uniform&ensemble=true&packings=2&layers=400"]
 SHOWN = ("text", "value", "title", "label", "labels", "start", "end", "active", "data")
 #: The solve's times, the one thing that differs between two builds of a page.
 TIMING = re.compile(r"\b\d+(\.\d+)? ms\b")
-#: A model's id (a process numbers its models in the order it makes them).
+#: A model's id (a process numbers its models in the order it makes them), and the
+#: name Panel gives an object (its class and a count of the objects made before).
 MODEL_ID = re.compile(r"\bp\d+\b")
+PANEL_NAME = re.compile(r"\b([A-Z][A-Za-z]*)\d{5}\b")
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +39,8 @@ def page_of(models: dict[str, dict]) -> tuple[Counter, list[tuple[str, str, str]
     """The kinds of a page's models, and what each shows, the solve's time left out."""
     kinds = Counter(model["name"] for model in models.values())
     shown = sorted(
-        (model["name"], key, MODEL_ID.sub("p", TIMING.sub("T ms", json.dumps(
-            value, sort_keys=True))))
+        (model["name"], key, PANEL_NAME.sub(r"\1#", MODEL_ID.sub("p", TIMING.sub("T ms", json.dumps(
+            value, sort_keys=True)))))
         for model in models.values()
         for key, value in model.get("attributes", {}).items() if key in SHOWN)
     return kinds, shown
@@ -79,3 +82,42 @@ def test_a_page_built_off_the_loop_refuses_and_redraws_as_one_built_on_it(server
     off, on = (run_on_own_loop(_answers(srv)) for srv in (server, on_loop))
     assert off == on
     assert "got 1000000000.0. The picture still shows m = 10." in off[0]
+
+
+async def _stylesheets(server: Server, remade: bool) -> list[str]:
+    """The stylesheets of a page's document: of the session its page load made, or
+    (``remade``) of the one its websocket made again after that one expired unused, as
+    the other process of a room of two makes it."""
+    token = await Client.token(server.url)
+    if remade:
+        server.wait_for_closed(len(server.log()))
+    tab = await Client.connect(server.url, token)
+    try:
+        models = await tab.document()
+    finally:
+        tab.close()
+    return [model["attributes"]["url"] for model in models.values()
+            if model["name"] == "ImportedStyleSheet"]
+
+
+@pytest.mark.parametrize("remade", [False, True], ids=["page's session", "remade"])
+def test_every_stylesheet_of_a_page_is_the_servers_own(server, remade):
+    urls = run_on_own_loop(_stylesheets(server, remade))
+    assert len(urls) >= 5  # Panel's themes and its widgets' sheets
+    assert all(url.startswith("static/extensions/panel/") for url in urls), urls
+
+
+async def _html(server: Server) -> tuple[list[str], int]:
+    """The scripts and stylesheets a page's HTML loads, and the roots it places."""
+    page = (await AsyncHTTPClient().fetch(server.url, request_timeout=60)).body.decode()
+    loads = re.findall(r'<(?:script|link)[^>]*(?:src|href)="([^"]*)"', page)
+    roots = re.search(r'"root_ids":\s*\[([^\]]*)\]', page).group(1).count(",") + 1
+    return loads, roots
+
+
+def test_a_page_built_after_its_html_is_sent_the_html_of_one_built_before(server, on_loop):
+    """The HTML goes out before the page is built: it must still load every script the
+    page needs and place as many roots."""
+    after, before = (run_on_own_loop(_html(srv)) for srv in (server, on_loop))
+    assert after == before
+    assert any("panel.min.js" in url for url in after[0])  # the extensions' scripts too
