@@ -2,7 +2,7 @@
 help for each control, in plain words for a student.
 
 The texts are Markdown files in ``app/texts``, one per view named by its key (formulas
-in LaTeX, which Panel typesets), or a view's own ``about_text``;
+in LaTeX, written out as MathML), or a view's own ``about_text``;
 the help lines are here, keyed by parameter name, so that a control added to the Scene
 without one is caught by a test.
 """
@@ -14,6 +14,7 @@ import re
 from functools import cache
 from pathlib import Path
 
+import latex2mathml.converter
 import panel as pn
 
 TEXTS = Path(__file__).with_name("texts")
@@ -75,18 +76,21 @@ def text(view: str) -> str | None:
     return path.read_text(encoding="utf-8") if path.is_file() else None
 
 
-#: Inline math, ``$...$`` (not ``$$``): Panel's Markdown typesets only display math.
-INLINE_MATH = re.compile(r"(?<![$\\])\$(?!\$)(.+?)(?<![$\\])\$(?!\$)")
-#: ASCII punctuation, which Markdown would read as its own (``_``, ``*``, ``\\``).
-PUNCTUATION = re.compile(r"([!-/:-@\[-`{-~])")
+#: A formula: ``$$...$$`` shown on a line of its own, or ``$...$`` within a sentence.
+MATH = re.compile(r"\$\$(.+?)\$\$|(?<![$\\])\$(?!\$)(.+?)(?<![$\\])\$(?!\$)", re.DOTALL)
 
 
+@cache
 def typeset(markdown: str) -> str:
-    """``markdown`` with each inline ``$...$`` written as MathJax's inline ``\\(...\\)``,
-    its punctuation escaped so that Markdown hands it to MathJax as written."""
-    def inline(match: re.Match[str]) -> str:
-        return "\\\\(" + PUNCTUATION.sub(r"\\\1", match.group(1)) + "\\\\)"
-    return INLINE_MATH.sub(inline, markdown)
+    """``markdown`` with each formula in LaTeX (``$$...$$`` displayed, ``$...$``
+    inline) written as MathML, which the browser draws itself (MathML Core: Chromium
+    109, Firefox and Safari); no script typesets it on the page."""
+    def mathml(match: re.Match[str]) -> str:
+        display, inline = match.groups()
+        return latex2mathml.converter.convert(
+            (display if display is not None else inline).strip(),
+            display="block" if display is not None else "inline")
+    return MATH.sub(mathml, markdown)
 
 
 #: The about text opens as a sheet over the controls' column, below the page's header:

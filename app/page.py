@@ -149,7 +149,7 @@ def frame_into(doc: Document) -> None:
 def configure() -> None:
     """Load Panel's extensions for a served page, with fonts sized for a projector."""
     # Bokeh widgets read their font size from this variable, through their shadow roots.
-    pn.extension("mathjax", design="native", global_css=[":root { --bokeh-font-size: 16px; }"],
+    pn.extension(design="native", global_css=[":root { --bokeh-font-size: 16px; }"],
                  disconnect_notification=DISCONNECTED)
 
 

@@ -186,6 +186,18 @@ def test_every_control_has_help_and_every_view_an_about_text():
         assert must in words
 
 
+def test_every_formula_of_the_about_texts_is_written_as_mathml():
+    for view in ("basecurve", "saturation", "silo"):
+        source = about.text(view)
+        shown = about.typeset(source)
+        assert "$" not in shown  # nothing left for a script to typeset
+        formulas = source.count("$") - source.count("$$")  # each $$ pair counts 2 of 4
+        assert shown.count("<math") == formulas // 2 > 0
+    saturation = about.typeset(about.text("saturation"))
+    assert '<math xmlns="http://www.w3.org/1998/Math/MathML" display="block">' in saturation
+    assert "<msub><mi>r</mi><mi>a</mi></msub>" in saturation  # r_a, in P_n = AR + Br_a
+
+
 def test_grain_size_and_density_scale_the_pressures():
     solver = Solver()
     base = solver.solve(Scene().values()).curves.network[-1]

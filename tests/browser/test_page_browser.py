@@ -16,7 +16,7 @@ from playwright.sync_api import Browser, Page, expect
 
 from app.lesson import load_lesson
 from app.scene import Scene
-from tests.harness import FIND_DEEP
+from tests.harness import ALL_DEEP, FIND_DEEP
 
 STATUS = "Bokeh.documents[0].get_model_by_name('status').data"
 DRAWN = f"() => window.Bokeh && Bokeh.documents.length > 0 && {STATUS}.redraw[0] > 0"
@@ -305,9 +305,22 @@ def test_every_picture_has_its_about_text_and_fig7_its_tab(browser, server):
         about = page.locator(".about-basecurve details")
         about.locator("summary").click()
         expect(about).to_contain_text("walls carry", use_inner_text=True)
-        # The formulas are typeset (MathJax draws them as SVG).
+        # The formulas are typeset: MathML, which the browser lays out as mathematics
+        # (a fraction's bar between its parts, the displayed one on a line of its own),
+        # and none is wider than the sheet, which would cut it off.
         page.wait_for_function("() => {" + FIND_DEEP + """
-            return findDeep(document, (el) => el.tagName === 'MJX-CONTAINER') !== null; }""")
+            const frac = findDeep(document, (el) => el.tagName.toLowerCase() === 'mfrac');
+            const shown = findDeep(document, (el) => el.tagName.toLowerCase() === 'math'
+                                   && el.getAttribute('display') === 'block');
+            if (frac === null || shown === null) return false;
+            const [top, bottom] = [frac.children[0], frac.children[1]].map(
+                (part) => part.getBoundingClientRect());
+            return top.height > 0 && bottom.top >= top.bottom - 1
+                && shown.getBoundingClientRect().width > 100; }""")
+        widths = page.evaluate("() => {" + ALL_DEEP + """
+            return allDeep(document).filter((el) => el.tagName.toLowerCase() === 'math')
+                .map((el) => [el.scrollWidth, el.parentElement.clientWidth]); }""")
+        assert len(widths) >= 4 and all(wide <= room + 1 for wide, room in widths), widths
         before = page.evaluate(f"() => {STATUS}.redraw[0]")
         page.locator(".preset-fig7 button").click()
         page.wait_for_function(f"(b) => {STATUS}.redraw[0] > b", arg=before)
