@@ -133,6 +133,10 @@ def serve_into(doc: Document) -> None:
     build_page().server_doc(doc, title=TITLE, location=False)
 
 
+#: What a page that was never built says.
+NOT_BUILT = "<p role='alert'>This page was not prepared in time. Please reload it.</p>"
+
+
 def frame_into(doc: Document) -> None:
     """What the page's HTML needs before the page is built into ``doc`` (Panel's current
     document): its extensions, template and title, and a root in the page's place, with
@@ -140,10 +144,14 @@ def frame_into(doc: Document) -> None:
 
     Neither has Panel's address-bar model (``location=False``): the page keeps its
     address itself (``StatusBar.follow_address_bar``), and Panel's would parse the link's
-    values as numbers first, and fail on one of 20,000 digits."""
+    values as numbers first, and fail on one of 20,000 digits.
+
+    The frame is never shown, but for a websocket that reaches a room's process after
+    that process gave up waiting for it (``session_build.py``): then it asks for a reload."""
     configure()
     _meta_viewport()
-    pn.Column(sizing_mode="stretch_both").server_doc(doc, title=TITLE, location=False)
+    pn.Column(pn.pane.HTML(NOT_BUILT), sizing_mode="stretch_both").server_doc(
+        doc, title=TITLE, location=False)
 
 
 def configure() -> None:

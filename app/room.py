@@ -46,8 +46,10 @@ def secret_environment() -> dict[str, str]:
 
 def caps_environment(args: argparse.Namespace) -> dict[str, str]:
     """The caps; with more than one process, the file in which they all count sessions
-    (made here, before Bokeh forks the processes, and new for every run)."""
+    (made here, before Bokeh forks the processes, and new for every run) and how long a
+    page waits for its websocket."""
     from .serving import DOORS_FILE_ENV, MAX_PER_CLIENT_ENV, MAX_SESSIONS_ENV
+    from .session_build import SOCKET_WAIT_ENV
 
     env = {MAX_SESSIONS_ENV: str(args.max_sessions),
            MAX_PER_CLIENT_ENV: str(args.max_per_client)}
@@ -55,6 +57,9 @@ def caps_environment(args: argparse.Namespace) -> dict[str, str]:
         handle, path = tempfile.mkstemp(prefix="granpack-doors-", suffix=".json")
         os.close(handle)
         env[DOORS_FILE_ENV] = path
+        # A page waits for its websocket (which may reach the other process) before it
+        # is built, as long as an unused session is kept (app/session_build.py).
+        env[SOCKET_WAIT_ENV] = str(args.unused_session_lifetime / 1e3)
     return env
 
 

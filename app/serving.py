@@ -223,8 +223,8 @@ def attach(explorer: Explorer, page: pn.viewable.Viewable | None = None,
             alive()))
 
     doc.on_session_destroyed(destroyed)
-    log.info("granpack: session %s opened; %d explorer(s) alive",
-             doc.session_context.id, len(_alive))
+    log.info("granpack: session %s opened; %d explorer(s) alive in process %d",
+             doc.session_context.id, len(_alive), os.getpid())
 
 
 def resend(model: Model, attr: str) -> None:

@@ -34,6 +34,13 @@ waits less.
 
 One worker a process: builds then finish in the order their tabs asked, so a class's
 first tabs are drawn first; two builds at once would each take twice as long.
+
+In a room of several processes (``--num-procs``) a page's request and its websocket
+reach different processes about half the time, and the websocket's process then makes
+the session again. While its worker is busy, a process therefore builds a page only once
+the page's websocket has reached it (``ServerSession.connection_count``); a frame whose
+websocket went elsewhere is never built, and Bokeh discards it as unused. An idle worker
+builds at once, so that a lone tab keeps its head start.
 ``GRANPACK_BUILD_ON_LOOP`` set (to anything) in the server's environment builds every
 page on the loop instead, as Bokeh does by default: for comparison.
 """
@@ -62,6 +69,11 @@ log = logging.getLogger("granpack.serving")
 BUILD_ON_LOOP_ENV = "GRANPACK_BUILD_ON_LOOP"
 #: s: how long a thread holds Python's lock while another waits for it, in the server.
 SWITCH_S = 0.001
+#: Set by the room when it serves from several processes: how long (s) a page waits for
+#: its websocket before it is left unbuilt (the room's unused-session lifetime).
+SOCKET_WAIT_ENV = "GRANPACK_SOCKET_WAIT_S"
+#: s: how often a page waiting for its websocket looks.
+SOCKET_POLL_S = 0.005
 
 _workers: ThreadPoolExecutor | None = None
 
@@ -92,10 +104,13 @@ class BuildOffLoop(Handler):
     """
 
     def __init__(self, frame: Callable[[Document], None],
-                 build: Callable[[Document], None]) -> None:
+                 build: Callable[[Document], None], socket_wait_s: float | None = None) -> None:
         super().__init__()
         self._frame = frame
         self._build = build
+        #: None with one process; else how long a page waits for its websocket (s).
+        self._socket_wait_s = socket_wait_s
+        self._queued = 0  # builds waiting for or on the worker
 
     def _build_into(self, doc: Document, loop_thread: int) -> None:
         with set_curdoc(doc):
@@ -104,26 +119,49 @@ class BuildOffLoop(Handler):
         claim_for_thread(doc, loop_thread)  # the page is served from the loop's thread
         serialise_ahead(doc)
 
-    async def _build_later(self, doc: Document) -> None:
+    async def _build_later(self, doc: Document, session_context: Any) -> None:
         loop_thread = threading.get_ident()
+        if (self._socket_wait_s is not None and self._queued > 0
+                and not await _socket_reached(session_context, self._socket_wait_s)):
+            return  # its websocket reached another process: only the frame was made here
+        self._queued += 1
         try:
             await asyncio.get_running_loop().run_in_executor(
                 _pool(), self._build_into, doc, loop_thread)
         except Exception:
             log.exception("granpack: a page failed to build off the loop; built on it")
             self._build_into(doc, loop_thread)
+        finally:
+            self._queued -= 1
 
     async def on_session_created(self, session_context: Any) -> None:
         async def framed(doc: Document) -> None:
             with set_curdoc(doc):
                 self._frame(doc)
             local_stylesheets(doc)
-            doc.add_next_tick_callback(partial(self._build_later, doc))
+            doc.add_next_tick_callback(partial(self._build_later, doc, session_context))
 
         await session_context.with_locked_document(framed)
 
     def modify_document(self, doc: Document) -> None:
         """Nothing: the page is built into ``doc`` later (or ``main.py`` built it)."""
+
+
+async def _socket_reached(session_context: Any, wait_s: float) -> bool:
+    """Whether a websocket of the session reaches this process within ``wait_s`` s.
+
+    Called holding the session's lock (a next-tick callback), so that the websocket's
+    pull of its document waits for the page. Bokeh keeps a session whose lock is held,
+    so the wait is bounded: the room waits its unused-session lifetime, the time Bokeh
+    would have kept the unused session anyway; Bokeh discards it at its next check."""
+    loop = asyncio.get_running_loop()
+    deadline = loop.time() + wait_s
+    while loop.time() < deadline:
+        session = session_context.session
+        if session is not None and session.connection_count > 0:
+            return True
+        await asyncio.sleep(SOCKET_POLL_S)
+    return False
 
 
 def serialise_ahead(doc: Document) -> None:
@@ -162,6 +200,7 @@ def install(application: Any, frame: Callable[[Document], None],
     Bokeh's check of each new document off and shorten the switch interval; none of it
     if ``GRANPACK_BUILD_ON_LOOP`` is set."""
     if not os.environ.get(BUILD_ON_LOOP_ENV):
-        application.add(BuildOffLoop(frame, build))
+        wait = os.environ.get(SOCKET_WAIT_ENV)
+        application.add(BuildOffLoop(frame, build, float(wait) if wait else None))
         settings.perform_document_validation.set_value(False)
         sys.setswitchinterval(SWITCH_S)

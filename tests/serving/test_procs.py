@@ -1,8 +1,11 @@
 """A room served from two processes (``python -m app.room --num-procs 2``) keeps its caps:
-the sessions of one address are counted by both processes together."""
+the sessions of one address are counted by both processes together; and a page whose
+websocket never reaches a busy process is not built there."""
 
 from __future__ import annotations
 
+import asyncio
+import re
 import time
 import urllib.error
 import urllib.request
@@ -10,7 +13,7 @@ from pathlib import Path
 
 from served import Client, free_port, room_command, start_served, stop_served
 
-from tests.harness import run_on_own_loop
+from tests.harness import BokehClient, run_on_own_loop
 
 PER_CLIENT = 4
 
@@ -89,3 +92,43 @@ def _refused(url: str) -> bool:
     except urllib.error.URLError as error:
         return isinstance(error.reason, ConnectionRefusedError)
     return False
+
+
+def test_a_two_process_room_builds_a_page_only_where_its_websocket_goes(tmp_path):
+    port = free_port()
+    log = tmp_path / "server.log"
+    lifetime_ms = 2000
+    server = start_served(room_command(port, "--num-procs", "2", "--max-per-client", "30",
+                                       "--unused-session-lifetime", str(lifetime_ms),
+                                       "--check-unused-sessions", "500"), port, log)
+    url = f"http://127.0.0.1:{port}/app"
+    try:
+        async def pages(n: int) -> list[str]:  # n page loads at once, no websocket
+            return await asyncio.gather(*(BokehClient.token(url) for _ in range(n)))
+
+        async def tab() -> dict:
+            client = await Client.open(url)
+            try:
+                return await client.document()
+            finally:
+                client.close()
+
+        async def class_at_once() -> list[dict]:
+            *tabs, _ = await asyncio.gather(*(tab() for _ in range(12)), pages(8))
+            return tabs
+        # 12 tabs at once, and 8 page loads whose websocket never comes: every tab gets
+        # its whole page, whichever process its page and its websocket reach.
+        for models in run_on_own_loop(class_at_once()):
+            assert any(m.get("name") == "Slider" for m in models.values())
+        time.sleep(lifetime_ms / 1e3 + 3)
+        built = re.findall(r" opened; \d+ explorer\(s\) alive in process (\d+)",
+                           log.read_text())
+        # Pages are built where their websocket goes: the 8 never, a tab's once, but
+        # for the first page load a process took while its worker was idle.
+        assert 12 <= len(built) <= 12 + 2
+        # The frames left unbuilt were let go as unused sessions: the address's places
+        # are free again (30 a client; 20 held would refuse 9 of these 19).
+        assert len(run_on_own_loop(pages(19))) == 19
+        assert "Traceback" not in log.read_text()
+    finally:
+        stop_served(server)
