@@ -47,6 +47,15 @@ def _status(url: str) -> int:
         return refused.code
 
 
+async def drawn(url: str) -> dict:
+    """A tab of ``url`` opened as a browser opens it: its document's models."""
+    tab = await Client.open(url)
+    try:
+        return await tab.document()
+    finally:
+        tab.close()
+
+
 def test_a_two_process_room_refuses_the_fifth_session_of_one_address(tmp_path):
     port = free_port()
     log = tmp_path / "server.log"
@@ -56,13 +65,7 @@ def test_a_two_process_room_refuses_the_fifth_session_of_one_address(tmp_path):
     stopped = False
     try:
         # A session opened and drawn: the room works across its processes.
-        async def one() -> dict:
-            tab = await Client.open(url)
-            try:
-                return await tab.document()
-            finally:
-                tab.close()
-        assert any(m.get("name") == "Slider" for m in run_on_own_loop(one()).values())
+        assert any(m.get("name") == "Slider" for m in run_on_own_loop(drawn(url)).values())
         codes = [_status(url) for _ in range(PER_CLIENT + 6)]
         # Both processes count: whichever of them serves it, the fifth page is refused.
         assert codes[:PER_CLIENT - 1] == [200] * (PER_CLIENT - 1)
@@ -106,15 +109,8 @@ def test_a_two_process_room_builds_a_page_only_where_its_websocket_goes(tmp_path
         async def pages(n: int) -> list[str]:  # n page loads at once, no websocket
             return await asyncio.gather(*(BokehClient.token(url) for _ in range(n)))
 
-        async def tab() -> dict:
-            client = await Client.open(url)
-            try:
-                return await client.document()
-            finally:
-                client.close()
-
         async def class_at_once() -> list[dict]:
-            *tabs, _ = await asyncio.gather(*(tab() for _ in range(12)), pages(8))
+            *tabs, _ = await asyncio.gather(*(drawn(url) for _ in range(12)), pages(8))
             return tabs
         # 12 tabs at once, and 8 page loads whose websocket never comes: every tab gets
         # its whole page, whichever process its page and its websocket reach.
