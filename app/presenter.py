@@ -2,7 +2,9 @@
 
 On a projector of 1280 x 720 seen from ten metres, the page's 14-16 px axis labels and
 2 px curves are too small. Presenter mode (``?presenter=1``, or its toggle) sets every
-figure's axis labels to :data:`AXIS_LABEL_PX` and tick labels to :data:`TICK_PX`, and
+figure's axis labels to :data:`AXIS_LABEL_PX` and tick labels to :data:`TICK_PX`, makes
+a figure tagged :data:`TALL_LABELS` at least :data:`MIN_HEIGHT_PX` tall, so that its
+labels fit, and
 draws every line of fixed width :data:`LINE_GAIN` times as thick; off, each goes back to
 what its view set. Widths that follow the data (the force map's contacts) keep their
 meaning and are left alone.
@@ -21,6 +23,13 @@ from bokeh.plotting import figure
 AXIS_LABEL_PX = 24
 TICK_PX = 21
 LINE_GAIN = 1.8
+#: A figure's tag (Bokeh's ``tags``): its labels this large need :data:`MIN_HEIGHT_PX`.
+TALL_LABELS = "tall-labels-in-presenter-mode"
+#: px: the least height of a figure tagged :data:`TALL_LABELS` (the base-pressure plot's
+#: frame, ticks and two-line x label need 362 px; in less, Bokeh draws its canvas past
+#: the figure's box, over the legend under it). The force map sizes itself to its
+#: column, and a least height of its own would cut its x label instead.
+MIN_HEIGHT_PX = 365
 #: Glyph properties of a fixed width (a number, not a column of the data), px.
 WIDTHS = ("line_width",)
 
@@ -70,6 +79,8 @@ class Presenter:
     def apply(self) -> None:
         """Style every figure as the toggle says; a figure already styled is left as is."""
         for fig in self._figures():
+            if TALL_LABELS in fig.tags:
+                self._set(fig, "min_height", max(fig.min_height or 0, MIN_HEIGHT_PX))
             for axis in (*fig.xaxis, *fig.yaxis):
                 self._set(axis, "axis_label_text_font_size", f"{AXIS_LABEL_PX}px")
                 self._set(axis, "major_label_text_font_size", f"{TICK_PX}px")

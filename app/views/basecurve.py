@@ -18,6 +18,7 @@ from bokeh.models import (
 
 from ..bokeh_css import ROW_LEGEND
 from ..export import base_curves_csv
+from ..presenter import TALL_LABELS
 from ..solution import BaseCurves, EnsembleCurve, Solution
 from .base import (
     BLUE,
@@ -122,6 +123,7 @@ class BaseCurvePlot(View):
         # The legend as it is once every view on this figure has added its rows, under
         # the plot in one or two lines: beside it, it would take a fifth of its width.
         self.figure.min_height = 240
+        self.figure.tags = [*self.figure.tags, TALL_LABELS]  # two lines under the plot
         self.legend_pane.param.update(width=None, sizing_mode="stretch_width", margin=(0, 10),
                                       stylesheets=[*self.legend_pane.stylesheets, ROW_LEGEND])
         return pn.Column(

@@ -14,7 +14,7 @@ from playwright.sync_api import Page, expect
 
 from app.lesson import load_lesson
 from app.presenter import AXIS_LABEL_PX, TICK_PX
-from tests.harness import FIND_DEEP, WAIT_MS
+from tests.harness import ALL_DEEP, FIND_DEEP, WAIT_MS
 
 PROJECTOR = {"width": 1280, "height": 720}
 LESSON = load_lesson("silo-effect")
@@ -32,6 +32,17 @@ FONTS = """() => {
   return [...fig.below, ...fig.left].filter((a) => 'axis_label_text_font_size' in a)
     .flatMap((a) => [px(a.axis_label_text_font_size), px(a.major_label_text_font_size)]);
 }"""
+
+#: Each drawn canvas above or beside the base-pressure legend: [its bottom, its top, the
+#: legend's top, the legend's bottom], px.
+OVER_LEGEND = f"""() => {{ {ALL_DEEP}
+  const all = allDeep(document);
+  const legend = all.find((e) => e.classList && e.classList.contains('curve-legend'))
+    .getBoundingClientRect();
+  return all.filter((e) => e.tagName === 'CANVAS').map((c) => c.getBoundingClientRect())
+    .filter((r) => r.width > 0 && r.left < legend.right && r.right > legend.left)
+    .map((r) => [r.bottom, r.top, legend.top, legend.bottom]);
+}}"""
 
 
 @pytest.fixture
@@ -127,6 +138,14 @@ def test_presenter_mode_draws_axis_labels_a_room_can_read(projector, tmp_path):
     sizes = page.evaluate(FONTS)
     assert min(sizes) >= 20 and max(sizes) >= AXIS_LABEL_PX
     assert "presenter=1" in page.url
+    # With the answer shown, the lesson's bar is at its tallest: the plot keeps the
+    # height its large labels need, and is not drawn over its legend.
+    page.get_by_role("button", name=LESSON.steps[1].answer, exact=True).click()
+    page.get_by_role("button", name="Show me", exact=True).click()
+    page.wait_for_function(f"() => ({OPACITY})() === 1")
+    page.wait_for_timeout(500)  # the layout after the answer's lines
+    for bottom, top, legend_top, legend_bottom in page.evaluate(OVER_LEGEND):
+        assert bottom <= legend_top + 1 or top >= legend_bottom - 1
     page.screenshot(path=str(tmp_path / "lesson-presenter.png"))
     # The toggle switches it off and on again on any page.
     plain = projector()
