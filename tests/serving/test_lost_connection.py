@@ -28,6 +28,8 @@ def test_a_killed_server_leaves_a_notice_on_the_page(browser, tmp_path):
         context, page = open_explorer(browser, server)
         try:
             assert page.get_by_text(DISCONNECTED).count() == 0
+            # Every view rendered, Panel's notification area (which shows the notice) too.
+            page.wait_for_function("() => Bokeh.documents[0].is_idle", timeout=WAIT_MS)
             server.process.kill()  # as a crash or a closed laptop lid would
             server.process.wait(timeout=30)
             # Panel's toast says it, and then counts down to its reconnection attempts in
