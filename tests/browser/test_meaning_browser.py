@@ -46,7 +46,12 @@ def test_a_running_dem_shows_its_progress_in_words_where_its_picture_appears(ope
     assert "of 8" in said and "Switch on" not in said
     # The bar is on the first screen, in the DEM's tab (a hidden tab shows nothing),
     # under the words and where the map will be drawn.
-    box, words = bar.bounding_box(), summary.bounding_box()
+    # The words are written again at each fill: read both boxes when both are drawn.
+    for _ in range(100):
+        box, words = bar.bounding_box(), summary.bounding_box()
+        if box is not None and words is not None:
+            break
+        page.wait_for_timeout(50)
     view = page.viewport_size
     assert box is not None and words is not None
     assert 0 <= box["y"] and box["y"] + box["height"] <= view["height"] and box["width"] > 100
