@@ -91,12 +91,13 @@ class BuildOffLoop(Handler):
     """Builds each new session's page with ``build(doc)`` on the build worker, after
     Bokeh has sent the page's HTML.
 
-    When a session is made, its document gets only a placeholder root and its ``title``:
-    enough for Bokeh's HTML, which names the roots' places and the scripts, and holds no
-    model. The build waits for the worker as a next-tick callback of the document, which
-    Bokeh runs holding the session's lock: the page's request for its document (sent once
-    the browser has loaded BokehJS) waits for the build, never finds the placeholder. So
-    the browser loads its scripts while the page is built, instead of after.
+    When a session is made, its document gets only a frame (``page.frame_into``): enough
+    for Bokeh's HTML, which names the roots' places and the scripts; the frame's one
+    root holds only a request to reload, for a page never built. The build waits for the
+    worker as a next-tick callback of the document, which Bokeh runs holding the
+    session's lock: the page's request for its document (sent once the browser has
+    loaded BokehJS) waits for the build, and never finds the frame. So the browser
+    loads its scripts while the page is built, instead of after.
 
     ``build`` clears the document, fills it (``doc.add_root``, its page root first, in
     the placeholder's place) and is run with Panel's current document set to ``doc``. A
