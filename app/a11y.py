@@ -10,9 +10,16 @@ part in, whenever the page changes:
   (``aria-selected``, one tab stop) and ``"tabpanel"``; arrow keys, Home and End move
   between tabs, Enter or Space opens one; a hidden panel is ``inert``;
 * every control's handle and box is named by its label (``labels``);
-* the page's main column is the ``main`` landmark, and a pane that scrolls is a
-  region the keyboard reaches;
+* the page's main column is the ``main`` landmark, and a pane that scrolls (a long
+  legend or notice) is a region the keyboard reaches;
+* a part marked :data:`DIMMED_CLASS` (a lesson's pictures before "Show me") is
+  ``inert``: no tab stop, nothing read aloud;
 * every shadow root gets the focus ring of :data:`~app.bokeh_css.FOCUS_CSS`.
+
+It is a ``ReactiveHTML`` with a script, like the status line's parts
+(``app.views.status``), not an ES-module component: the page then has none, and the
+browser does not start its module loader (es-module-shims) for each page, about a
+tenth of the time to the first painted picture.
 """
 
 from __future__ import annotations
@@ -20,20 +27,18 @@ from __future__ import annotations
 from typing import ClassVar
 
 import param
-from panel.custom import JSComponent
+from panel.reactive import ReactiveHTML
 
 from .bokeh_css import ACTIVE_TAB, FOCUS_CSS, HTML_PANE, SLIDER_HANDLE, TAB
 
+#: The class of a part shown too faint to read, and made inert while it is.
+DIMMED_CLASS = "dimmed"
 
-class Access(JSComponent):
-    """Roles, names, keys and the focus ring of the page (see the module)."""
-
-    labels = param.Dict(default={}, doc="Each control's name, by its CSS class.")
-    focus_css = param.String(FOCUS_CSS)
-
-    _esm = f"""
+#: The mending, run once the component is drawn (its script: ``model``, ``data``,
+#: ``state`` and ``view`` are Panel's).
+_RENDER = f"""
     const TAB = "{TAB}", ACTIVE = "{ACTIVE_TAB}", PANE = "{HTML_PANE}",
-          HANDLE = "{SLIDER_HANDLE}";
+          HANDLE = "{SLIDER_HANDLE}", DIMMED = "{DIMMED_CLASS}";
     """ + """
     function roots(root, out) {
       out.push(root);
@@ -94,46 +99,64 @@ class Access(JSComponent):
         if (!el.getAttribute("aria-label")) el.setAttribute("aria-label", label);
       }
     }
-    export function render({ model, el }) {
-      el.style.display = "none";
-      const sheet = new CSSStyleSheet();
-      sheet.replaceSync(model.focus_css);
-      document.adoptedStyleSheets = [...document.adoptedStyleSheets, sheet];
-      const mend = () => {
-        for (const root of roots(document, [])) {
-          if (root !== document && !root._ring) {
-            root.adoptedStyleSheets = [...root.adoptedStyleSheets, sheet];
-            root._ring = true;
-          }
-          // The strip is the tabs' parent (Bokeh 3.9 draws no wrapper of its own).
-          const strips = new Set(Array.from(root.querySelectorAll(TAB), (t) => t.parentElement));
-          for (const strip of strips) tabs(strip);
-          for (const main of root.querySelectorAll(".main")) main.setAttribute("role", "main");
-          // A pane that scrolls (a long legend) is reached by the keyboard, to scroll it.
-          for (const pane of root.querySelectorAll(PANE)) {
+    view.el.style.display = "none";
+    const sheet = new CSSStyleSheet();
+    sheet.replaceSync(data.focus_css);
+    document.adoptedStyleSheets = [...document.adoptedStyleSheets, sheet];
+    const mend = () => {
+      for (const root of roots(document, [])) {
+        if (root !== document && !root._ring) {
+          root.adoptedStyleSheets = [...root.adoptedStyleSheets, sheet];
+          root._ring = true;
+        }
+        // The strip is the tabs' parent (Bokeh 3.9 draws no wrapper of its own).
+        const strips = new Set(Array.from(root.querySelectorAll(TAB), (t) => t.parentElement));
+        for (const strip of strips) tabs(strip);
+        for (const main of root.querySelectorAll(".main")) main.setAttribute("role", "main");
+        for (const part of root.querySelectorAll(".pictures"))
+          part.inert = part.classList.contains(DIMMED);
+        // A pane that scrolls (a long legend, a long notice) is reached by the
+        // keyboard, to scroll it.
+        for (const [selector, label] of [[PANE, "legend"], [".notice", "notice"]]) {
+          for (const pane of root.querySelectorAll(selector)) {
             if (pane.scrollHeight > pane.clientHeight + 1 && pane.tabIndex < 0) {
               pane.tabIndex = 0;
               pane.setAttribute("role", "region");
-              pane.setAttribute("aria-label", "legend");
+              pane.setAttribute("aria-label", label);
             }
           }
-          for (const [css, label] of Object.entries(model.labels))
-            for (const host of root.querySelectorAll(`.${css}`)) name(host, label);
         }
-      };
-      let pending = false;
-      const soon = () => {
-        if (pending) return;
-        pending = true;
-        setTimeout(() => { pending = false; mend(); }, 200);
-      };
-      // Panel redraws parts of the page in shadow roots a document observer does not
-      // see: a slow poll catches those, clicks and keys mend at once.
-      mend();
-      const poll = setInterval(mend, 1500);
-      document.addEventListener("click", soon, true);
-      document.addEventListener("keyup", soon, true);
-      model.on("remove", () => clearInterval(poll));
-    }
+        for (const [css, label] of Object.entries(data.labels))
+          for (const host of root.querySelectorAll(`.${css}`)) name(host, label);
+      }
+    };
+    let pending = false;
+    const soon = () => {
+      if (pending) return;
+      pending = true;
+      setTimeout(() => { pending = false; mend(); }, 200);
+    };
+    // Panel redraws parts of the page in shadow roots a document observer does not
+    // see: a slow poll catches those, clicks and keys mend at once.
+    mend();
+    state.poll = setInterval(mend, 1500);
+    state.soon = soon;
+    document.addEventListener("click", soon, true);
+    document.addEventListener("keyup", soon, true);
     """
+
+
+class Access(ReactiveHTML):
+    """Roles, names, keys and the focus ring of the page (see the module)."""
+
+    labels = param.Dict(default={}, doc="Each control's name, by its CSS class.")
+    focus_css = param.String(FOCUS_CSS)
+
+    _template = '<div id="access"></div>'
+    _scripts: ClassVar[dict[str, str]] = {
+        "render": _RENDER,
+        "remove": """clearInterval(state.poll);
+          document.removeEventListener("click", state.soon, true);
+          document.removeEventListener("keyup", state.soon, true);""",
+    }
     _stylesheets: ClassVar[list[str]] = [":host { display: none; }"]

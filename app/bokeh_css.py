@@ -15,10 +15,11 @@ PROJECTOR_CSS = """
 input, select, .bk-btn { font-size: 16px !important; }
 """
 
-#: Tab names wrap onto a second line rather than push the page sideways.
+#: Tab names wrap onto a second line rather than push the page sideways; their size is
+#: the tabs' own, there from the first layout.
 NARROW_TABS = (".bk-header, .bk-headers-wrapper, .bk-headers { flex-wrap: wrap; "
                "overflow: visible; } .bk-headers { display: flex; } "
-               ".bk-tab { padding: 4px 8px; }")
+               ".bk-tab { padding: 4px 8px; font-size: 15px; }")
 
 #: A legend under its plot (``app.views.legend``'s markup), its rows side by side in one
 #: or two lines, so that the plot keeps the height.
@@ -41,7 +42,6 @@ FOCUS_CSS = """
 :focus-visible, .noUi-handle:focus { outline: 3px solid #b3400a !important;
   outline-offset: 2px !important; }
 .bk-spin-btn { display: none !important; }
-.bk-tab { font-size: 15px; }
 """
 #: Bokeh's tabs (``Tabs``), the shown one's class, and a slider's handle (noUiSlider).
 TAB, ACTIVE_TAB, SLIDER_HANDLE = ".bk-tab", "bk-active", ".noUi-handle"

@@ -220,3 +220,16 @@ def test_the_page_passes_bokehs_checks_folded_and_unfolded(page):
         # The one warning: the empty boxes that hold the controls put on the page later.
         assert {issue.code for issue in issues.warning} <= {EMPTY_LAYOUT.code}, stage
         unfold(page)
+
+
+def test_no_part_of_the_page_needs_the_browsers_module_loader(page):
+    """An ES-module component (Panel's ``JSComponent``) makes every page start
+    es-module-shims in the browser, about a tenth of its first paint: the page's own
+    scripted parts are ``ReactiveHTML`` (``app.a11y``, ``app.views.status``)."""
+    from panel.models.esm import ReactiveESM
+
+    doc = _document_of(page)
+    unfold(page)
+    assert not [m for m in doc.models if isinstance(m, ReactiveESM)]
+    assert any(type(m).__name__ == "ReactiveHTML" and "aria-live" in str(m.html)
+               for m in doc.models)  # the status line is among them

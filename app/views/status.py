@@ -1,7 +1,8 @@
 """The status line: what was computed, by which fidelity level, and how long it took.
 
 Plain HTML text, so that it wraps and can be selected and copied. It is a small
-component whose script sets the text of its one element in place: a Panel HTML pane
+component (``ReactiveHTML``, whose scripts need no module loader in the browser; see
+``app.a11y``) whose script sets the text of its one element in place: a Panel HTML pane
 would replace its content and have Bokeh lay out the whole page again before the plots
 can paint, tens of milliseconds on every redraw. A data source, with no view of its
 own, carries the same text, the scene's URL query, so that the address bar follows the
@@ -16,7 +17,7 @@ from typing import ClassVar
 import panel as pn
 import param
 from bokeh.models import ColumnDataSource, CustomJS, Plot, Range1d, Scatter
-from panel.custom import JSComponent
+from panel.reactive import ReactiveHTML
 
 from ..describe import sentence
 from ..solution import EnsembleCurve, Solution
@@ -64,47 +65,38 @@ def levels_text(solution: Solution) -> str:
     return ", ".join(f"{name} {duration(t)}" for name, t in solution.timings.items())
 
 
-class StatusText(JSComponent):
+class StatusText(ReactiveHTML):
     """A line of selectable text that the browser updates in place; ``detail`` shows on
     hover (each level's time)."""
 
     text = param.String("")
     detail = param.String("")
 
-    _esm = """
-    export function render({ model, el }) {
-      const line = document.createElement("div");
-      line.className = "status-text";
-      // A live region: a screen reader says each new status once the picture is drawn.
-      line.setAttribute("role", "status");
-      line.setAttribute("aria-live", "polite");
-      line.textContent = model.text;
-      line.title = model.detail;
-      model.on("text", () => { line.textContent = model.text; });
-      model.on("detail", () => { line.title = model.detail; });
-      el.replaceChildren(line);  // a render again must not add a second line
+    # A live region: a screen reader says each new status once the picture is drawn.
+    # The text is set as text, never as markup: a refusal quotes what was typed.
+    _template = ('<div id="line" class="status-text" role="status" aria-live="polite">'
+                 '</div>')
+    _scripts: ClassVar[dict[str, str]] = {
+        "render": "line.textContent = data.text; line.title = data.detail",
+        "text": "line.textContent = data.text",
+        "detail": "line.title = data.detail",
     }
-    """
     _stylesheets: ClassVar[list[str]] = [""":host { display: block; }
       .status-text { font-size: 15px; line-height: 1.3; color: #333; user-select: text;
                      overflow-wrap: anywhere; max-height: 2.6em; overflow-y: auto; }"""]
 
 
-class PlotSentence(JSComponent):
+class PlotSentence(ReactiveHTML):
     """What a picture shows, in one sentence, for a screen reader: kept out of sight
     (the picture says it to the eye), updated in place like the status line."""
 
     text = param.String("")
 
-    _esm = """
-    export function render({ model, el }) {
-      const line = document.createElement("p");
-      line.className = "plot-sentence";
-      line.textContent = model.text;
-      model.on("text", () => { line.textContent = model.text; });
-      el.replaceChildren(line);
+    _template = '<p id="line" class="plot-sentence"></p>'
+    _scripts: ClassVar[dict[str, str]] = {
+        "render": "line.textContent = data.text",
+        "text": "line.textContent = data.text",
     }
-    """
     # Read by screen readers, not drawn: the usual visually-hidden pattern.
     _stylesheets: ClassVar[list[str]] = [""":host { position: absolute !important;
       width: 1px; height: 1px; overflow: hidden; clip-path: inset(50%);
