@@ -18,12 +18,15 @@ import panel as pn
 from bokeh.models import CustomJS
 
 from . import serving
+from .a11y import DIMMED_CLASS
 from .explorer import Explorer
 from .lesson import Lesson, Step
 from .links import LessonLink
 from .presenter import Presenter, figures_of
 
-#: The pictures while the student predicts: there, but too faint to read.
+#: The pictures while the student predicts: there, but too faint to read. Marked
+#: ``DIMMED_CLASS`` too, so that the page makes them inert (``app.a11y``): neither the
+#: keyboard nor a screen reader reaches the answer before the eye does.
 DIMMED = {"opacity": "0.12", "filter": "blur(4px)", "pointer-events": "none"}
 SHOWN = {"opacity": "1", "filter": "none", "pointer-events": "auto"}
 BAR_STYLE = {"background": "#eef5ec", "border": "2px solid #7db36f", "border-radius": "6px"}
@@ -144,6 +147,7 @@ class LessonBar:
             return
         self.revealed = True
         self.pictures.styles = {**self._pictures_style, **SHOWN}
+        self.pictures.css_classes = [c for c in self.pictures.css_classes if c != DIMMED_CLASS]
         right = self.chosen == self.step.answer
         mark = "Right." if right else f"Not quite: {html.escape(self.step.answer)}."
         self.answer.object = (f"<div style='font-size:17px;color:#1d3b17'><b>{mark}</b> "
@@ -172,6 +176,8 @@ class LessonBar:
         self.back.disabled = self.index == 0
         self.next.disabled = self.index == n - 1
         self.pictures.styles = {**self._pictures_style, **DIMMED}
+        if DIMMED_CLASS not in self.pictures.css_classes:
+            self.pictures.css_classes = [*self.pictures.css_classes, DIMMED_CLASS]
         self._address()
 
     def _address(self) -> None:

@@ -1,6 +1,7 @@
 """The lesson in a real Chromium at a projector's 1280 x 720: it steps with Next, Back and
-the arrow keys, each step has its own link, the picture waits for a prediction, and
-presenter mode draws axis labels a room can read.
+the arrow keys, each step has its own link, the picture waits for a prediction (out of
+the keyboard's and a screen reader's reach too), presenter mode draws axis labels a
+room can read, and axe-core finds no critical or serious violation at any step.
 
 Its screenshots go to the test's temporary folder.
 """
@@ -14,6 +15,7 @@ from playwright.sync_api import Page, expect
 
 from app.lesson import load_lesson
 from app.presenter import AXIS_LABEL_PX, TICK_PX
+from tests.browser.test_a11y_browser import serious
 from tests.harness import ALL_DEEP, FIND_DEEP, WAIT_MS
 
 PROJECTOR = {"width": 1280, "height": 720}
@@ -24,6 +26,10 @@ STATUS = "Bokeh.documents[0].get_model_by_name('status').data"
 OPACITY = f"""() => {{ {FIND_DEEP}
   const el = findDeep(document, (e) => e.classList && e.classList.contains('pictures'));
   return parseFloat(getComputedStyle(el).opacity);
+}}"""
+#: Whether the pictures are inert (no tab stop, hidden from a screen reader).
+INERT = f"""() => {{ {FIND_DEEP}
+  return findDeep(document, (e) => e.classList && e.classList.contains('pictures')).inert;
 }}"""
 #: The font sizes of the base-pressure figure's axis labels and tick labels, px.
 FONTS = """() => {
@@ -104,6 +110,8 @@ def test_the_picture_waits_for_a_prediction(projector, tmp_path):
     show = page.get_by_role("button", name="Show me")
     expect(show).to_be_disabled()
     assert page.evaluate(OPACITY) < 0.5  # dimmed until the student has predicted
+    # Neither the keyboard nor a screen reader reaches the answer before the eye does.
+    page.wait_for_function(INERT)
     step = LESSON.steps[1]
     wrong = next(c for c in step.choices if c != step.answer)
     page.get_by_role("button", name=wrong, exact=True).click()
@@ -112,10 +120,12 @@ def test_the_picture_waits_for_a_prediction(projector, tmp_path):
     expect(page.locator(".lesson-answer")).to_contain_text(f"Not quite: {step.answer}.")
     expect(page.locator(".lesson-answer")).to_contain_text(step.reveal)
     page.wait_for_function(f"() => ({OPACITY})() === 1")
+    page.wait_for_function(f"() => !({INERT})()")
     page.screenshot(path=str(tmp_path / "lesson-step2-shown.png"))
     page.get_by_role("button", name="Next", exact=True).click()
     at_step(page, 3)
     assert page.evaluate(OPACITY) < 0.5  # the next step hides its picture again
+    page.wait_for_function(INERT)
 
 
 @pytest.mark.browser
@@ -153,3 +163,19 @@ def test_presenter_mode_draws_axis_labels_a_room_can_read(projector, tmp_path):
     plain.get_by_role("button", name="Presenter mode").click()
     plain.wait_for_function(f"() => Math.min(...({FONTS})()) >= {TICK_PX}")
     plain.wait_for_function("() => location.search.startsWith('?presenter=1')")
+
+
+@pytest.mark.browser
+@pytest.mark.parametrize("query", ["?lesson=silo-effect", "?lesson=silo-effect&presenter=1"])
+def test_no_critical_or_serious_violation_at_any_step_asked_or_answered(projector, query):
+    page = projector(query)
+    for n, step in enumerate(LESSON.steps, 1):
+        at_step(page, n)
+        page.wait_for_timeout(1600)  # the step's views drawn and their roles mended
+        assert serious(page) == [], f"step {n}, asked"
+        page.get_by_role("button", name=step.answer, exact=True).click()
+        page.get_by_role("button", name="Show me").click()
+        expect(page.locator(".lesson-answer")).to_contain_text(step.reveal)
+        assert serious(page) == [], f"step {n}, answered"
+        if n < COUNT:
+            page.get_by_role("button", name="Next", exact=True).click()
