@@ -60,8 +60,14 @@ if not log.handlers:  # ``panel serve`` configures only Bokeh's own logger
     log.setLevel(logging.INFO)
     log.propagate = False
 
-#: Seconds after a session's clean-up at which the explorers still alive are counted.
-COUNT_AFTER = 0.5
+#: Seconds without another session closing after which the explorers still alive are
+#: counted, and at most COUNT_WITHIN after the first close not yet counted: a count is a
+#: full garbage collection, which holds the event loop 0.1-0.5 s in a room of many
+#: sessions, so a class that leaves at once is counted once, not once a tab.
+COUNT_AFTER, COUNT_WITHIN = 2.0, 10.0
+#: Sessions closed and not counted yet, and when the first of them closed (loop time).
+_uncounted: list[str] = []
+_count_due: dict[str, Any] = {}
 #: Explorers of sessions not yet destroyed (weak: a destroyed one must be collectable).
 _alive: weakref.WeakSet = weakref.WeakSet()
 #: Seconds the last redraw of each session's document took.
@@ -120,6 +126,28 @@ def alive() -> int:
     if _trim is not None:
         _trim(0)
     return len(_alive)
+
+
+def count_later(session_id: str) -> None:
+    """Log that session ``session_id`` closed, with the explorers still alive, once no
+    other session has closed for COUNT_AFTER s (COUNT_WITHIN s at most): one count for
+    every session that closed meanwhile."""
+    loop = IOLoop.current()
+    if not _uncounted:
+        _count_due["first"] = loop.time()
+    _uncounted.append(session_id)
+    if "handle" in _count_due:
+        loop.remove_timeout(_count_due.pop("handle"))
+    due = min(loop.time() + COUNT_AFTER, _count_due["first"] + COUNT_WITHIN)
+    _count_due["handle"] = loop.call_at(due, _count_closed)
+
+
+def _count_closed() -> None:
+    _count_due.pop("handle", None)
+    left = alive()
+    for session_id in _uncounted:
+        log.info("granpack: session %s closed; %d explorer(s) alive", session_id, left)
+    _uncounted.clear()
 
 
 def session_document() -> Document | None:
@@ -218,9 +246,7 @@ def attach(explorer: Explorer, page: pn.viewable.Viewable | None = None,
         del held, gone, shown
         # Bokeh still holds the session's document while it runs this callback; count
         # the survivors once it has let go.
-        IOLoop.current().call_later(COUNT_AFTER, lambda: log.info(
-            "granpack: session %s closed; %d explorer(s) alive", session_context.id,
-            alive()))
+        count_later(session_context.id)
 
     doc.on_session_destroyed(destroyed)
     log.info("granpack: session %s opened; %d explorer(s) alive in process %d",

@@ -1,0 +1,57 @@
+"""The room's count of the explorers left when sessions close: one garbage collection
+for sessions that close together, each session still logged."""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+
+import pytest
+
+from app import serving
+
+
+@pytest.fixture
+def counted(monkeypatch: pytest.MonkeyPatch) -> tuple[list[int], list[str]]:
+    """The collections the count makes, and the lines it logs."""
+    collections: list[int] = []
+    lines: list[str] = []
+
+    class Lines(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            lines.append(record.getMessage())
+
+    monkeypatch.setattr(serving, "alive", lambda: collections.append(1) or 0)
+    monkeypatch.setattr(serving, "COUNT_AFTER", 0.05)
+    monkeypatch.setattr(serving, "COUNT_WITHIN", 0.12)
+    handler = Lines()
+    serving.log.addHandler(handler)
+    yield collections, lines
+    serving.log.removeHandler(handler)
+
+
+def close_sessions(n: int, every: float) -> None:
+    async def run() -> None:
+        for i in range(n):
+            serving.count_later(f"session-{i}")
+            await asyncio.sleep(every)
+        await asyncio.sleep(0.3)  # past the last count
+
+    asyncio.run(run())
+
+
+def test_sessions_that_close_together_are_counted_once_and_each_logged(counted):
+    collections, lines = counted
+    close_sessions(5, every=0.005)
+    assert len(collections) == 1
+    assert lines == [f"granpack: session session-{i} closed; 0 explorer(s) alive"
+                     for i in range(5)]
+
+
+def test_a_steady_stream_of_closes_is_still_counted_every_count_within(counted):
+    # Closes 20 ms apart never leave COUNT_AFTER quiet: the count waits at most
+    # COUNT_WITHIN after the first close it has not counted.
+    collections, lines = counted
+    close_sessions(15, every=0.02)  # 0.3 s of closes
+    assert 2 <= len(collections) <= 4, len(collections)
+    assert len(lines) == 15
