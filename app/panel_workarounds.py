@@ -14,8 +14,10 @@ the behaviour it needs (``tests/serving/test_panel_behaviours.py``,
   roots are refused; a flood of moves and a burst of clicks are paced.
 - ``SessionHandler.get_session`` (Bokeh): Bokeh makes a session for every GET of the page
   or of ``autoload.js``, from any address, with no Host check and no cap; this is where
-  Bokeh makes one, for both. Tested: a fifth session from one address gets 429, a page
-  for another Host 403.
+  Bokeh makes one, for both, and where sessions are made one at a time, so that a class's
+  page requests let the open sessions' messages through. Tested: a fifth session from
+  one address gets 429, a page for another Host 403; a ping is answered between the
+  pages of ten requests sent together.
 - ``ComponentResourceHandler.parse_url_path`` (Panel): Panel's ``/components/<module>/``
   route imports whatever module the URL names; only modules already loaded are served.
   Tested: such a URL for a module not loaded gets 404 and the module is not imported.
@@ -234,15 +236,26 @@ class JoinedSessions(Handler):
         """Nothing: the page is built by the application's other handlers."""
 
 
+#: s: the event loop's time left to the open sessions before each new session is made.
+MAKE_GAP_S = 0.02
+
+
 def install_session_doors() -> None:
     """Make a session for a page only when its Host is the server's own address (as
     allowed for websockets) and the caps of :data:`doors` allow; once per process.
 
     A session counts from when it is made until Bokeh destroys it (its document's
-    ``on_session_destroyed``)."""
+    ``on_session_destroyed``).
+
+    Sessions are made one at a time, each in a turn of the event loop of its own: a class
+    whose 20 page requests arrive together would otherwise have them all made back to
+    back (each 30-60 ms of the loop, its frame and its HTML), while the open sessions'
+    messages wait behind them all. One at a time, an open session's message is handled
+    after the page being made, not after the twentieth."""
     original = SessionHandler.get_session
     if getattr(original, "granpack_guard", False):
         return
+    one_at_a_time = asyncio.Lock()
 
     @wraps(original)
     async def guarded(self: SessionHandler) -> ServerSession:
@@ -265,7 +278,11 @@ def install_session_doors() -> None:
                                               reason=full.reason))
             raise HTTPError(full.status) from None
         try:
-            session = await original(self)
+            async with one_at_a_time:
+                # The requests that came with this one wait for the lock, and what else
+                # arrived meanwhile (a slider's move and its redraw) goes first.
+                await asyncio.sleep(MAKE_GAP_S)
+                session = await original(self)
         except BaseException:
             doors.failed(address)
             raise

@@ -7,6 +7,7 @@ import asyncio
 import time
 
 from served import Client, models_named
+from tornado.httpclient import AsyncHTTPClient
 
 from tests.harness import run_on_own_loop
 
@@ -64,4 +65,39 @@ def test_a_batch_of_sessions_opened_at_once_all_get_their_documents(server):
     assert len(during) >= 3 * BATCH, (len(during), last - start)
     worst = max(answered - sent for sent, answered in pings)
     assert worst < 0.5 * (last - start), (worst, last - start)
+    server.wait_until_idle()
+
+
+#: Page requests sent together (the teacher's session is the twelfth place).
+PAGES = 10
+
+
+async def _pages_beside_a_ping(server) -> tuple[int, int]:
+    """PAGES page requests sent together, then a ping from an open session: how many
+    pages had come back when the ping was answered, and how many in all."""
+    teacher = await Client.open(server)
+    await teacher.document()
+    back = 0
+
+    async def page() -> None:
+        nonlocal back
+        await AsyncHTTPClient().fetch(server.url, request_timeout=GENEROUS)
+        back += 1
+
+    pages = [asyncio.ensure_future(page()) for _ in range(PAGES)]
+    await asyncio.sleep(0.01)  # every request on its way, the first being made
+    await teacher.ping(GENEROUS)
+    before_the_ping = back
+    await asyncio.gather(*pages)
+    teacher.close()
+    return before_the_ping, back
+
+
+def test_an_open_session_is_answered_between_the_pages_of_a_class_not_after_them(server):
+    # Made back to back, the pages all came back before the ping was read; made one at
+    # a time, each in a turn of the event loop of its own, the ping comes after one or
+    # two of them.
+    before_the_ping, back = run_on_own_loop(_pages_beside_a_ping(server))
+    assert back == PAGES
+    assert before_the_ping <= PAGES // 2, before_the_ping
     server.wait_until_idle()
