@@ -157,8 +157,9 @@ def frame_into(doc: Document) -> None:
 def configure() -> None:
     """Load Panel's extensions for a served page, with fonts sized for a projector."""
     # Bokeh widgets read their font size from this variable, through their shadow roots.
+    # No signatures rewritten for an editor's completion at every page (a few ms each).
     pn.extension(design="native", global_css=[":root { --bokeh-font-size: 16px; }"],
-                 disconnect_notification=DISCONNECTED)
+                 disconnect_notification=DISCONNECTED, apply_signatures=False)
 
 
 def widget_label(explorer: Explorer, name: str) -> str:
