@@ -9,6 +9,7 @@ import logging
 import pytest
 
 from app import serving
+from tests.harness import run_on_own_loop
 
 
 @pytest.fixture
@@ -37,7 +38,7 @@ def close_sessions(n: int, every: float) -> None:
             await asyncio.sleep(every)
         await asyncio.sleep(0.3)  # past the last count
 
-    asyncio.run(run())
+    run_on_own_loop(run())
 
 
 def test_sessions_that_close_together_are_counted_once_and_each_logged(counted):
