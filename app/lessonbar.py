@@ -141,13 +141,18 @@ class LessonBar:
             button.color = "primary" if button.label == choice else "default"
         self.show.disabled = False
 
+    def _dim(self, dimmed: bool) -> None:
+        """Dim the pictures (and mark them inert) or show them."""
+        self.pictures.styles = {**self._pictures_style, **(DIMMED if dimmed else SHOWN)}
+        kept = [c for c in self.pictures.css_classes if c != DIMMED_CLASS]
+        self.pictures.css_classes = [*kept, DIMMED_CLASS] if dimmed else kept
+
     def reveal(self) -> None:
         """Show the picture, and whether the prediction was right."""
         if self.chosen is None:
             return
         self.revealed = True
-        self.pictures.styles = {**self._pictures_style, **SHOWN}
-        self.pictures.css_classes = [c for c in self.pictures.css_classes if c != DIMMED_CLASS]
+        self._dim(False)
         right = self.chosen == self.step.answer
         mark = "Right." if right else f"Not quite: {html.escape(self.step.answer)}."
         self.answer.object = (f"<div style='font-size:17px;color:#1d3b17'><b>{mark}</b> "
@@ -175,9 +180,7 @@ class LessonBar:
         self.answer.object = ""
         self.back.disabled = self.index == 0
         self.next.disabled = self.index == n - 1
-        self.pictures.styles = {**self._pictures_style, **DIMMED}
-        if DIMMED_CLASS not in self.pictures.css_classes:
-            self.pictures.css_classes = [*self.pictures.css_classes, DIMMED_CLASS]
+        self._dim(True)
         self._address()
 
     def _address(self) -> None:
