@@ -297,8 +297,16 @@ class MeanField3D:
 
     @property
     def saturation_pressure(self) -> float:
-        """P_n = Q_sat / S, Pa (eq. 15, 19)."""
-        return self.saturation_load / self.section
+        """P_n = Q_sat / S, Pa (eq. 15, 19).
+
+        Formed as (b M_c g / S) / loss, not from Q_sat: in a wide container with a wall
+        friction within a few hundred orders of magnitude of 0, Q_sat passes double
+        precision (and is refused) while P_n = A R + B r_a is still a number.
+        """
+        _check_saturates(self._derived[4])
+        p_sat = self.weight_gain * self.layer_weight / self.section / self.loss
+        _check_finite("the saturation pressure P_n of eq. (15)", p_sat)
+        return p_sat
 
     @property
     def coefficients(self) -> tuple[float, float]:

@@ -165,6 +165,16 @@ def test_saturation_pressure_is_A_R_plus_B_r_a_identically(R, r_a, k_r, eps, phi
     assert P == pytest.approx(mf.saturation_pressure, rel=1e-11, abs=1e-9)
 
 
+def test_a_saturation_pressure_within_doubles_is_given_where_its_load_is_not():
+    # Found by the test above: R = 2 m and phi = 2.2e-302 degrees. Q_sat = P_n S passes
+    # double precision; P_n itself is A R + B r_a, a number.
+    mf = MeanField3D(2.0, 0.001953125, 2.233950444288815e-302, 0.0)
+    A, B = mf.coefficients
+    assert mf.saturation_pressure == pytest.approx(A * 2.0 + B * 0.001953125, rel=1e-11)
+    with pytest.raises(ModelLimitError, match="Q_sat of eq. .15.: past double precision"):
+        _ = mf.saturation_load
+
+
 def test_coefficients_are_eq20():
     p, q, k_n, k_r, rho, g = 0.9, 0.93, 0.6, 1.2, 1500.0, 9.81
     A, B = saturation_coefficients(p, q, k_n, k_r, rho, g)
