@@ -64,6 +64,8 @@ def basecurve(solution: Solution) -> str:
 
 def saturation(solution: Solution) -> str:
     """Fig. 7: the model's lines against the measured points."""
+    if solution.saturation is None:
+        return "Fig. 7's lines are not computed yet."
     points = sum(len(e.diameter) for e in solution.experiments)
     lines = len(solution.saturation.lines)
     said = (f"Saturation pressure against container diameter: {lines} model lines of "

@@ -188,17 +188,19 @@ class Explorer(param.Parameterized):
         self._start_dem3d()
 
     def _solve(self, values: dict[str, Any]) -> Solution:
-        # P(f) only once its view is built: about half a millisecond of every redraw.
-        return self.solver.solve(values, distribution=self.views.draws("distribution"))
+        # P(f) and Fig. 7's lines only once a view built draws them.
+        return self.solver.solve(values, skip=[part for part in solve.ON_DEMAND
+                                               if not self.views.draws(part)])
 
     def show_tab(self, key: str) -> None:
         """Build the views of tab ``key`` the first time it is shown, and draw the picture
-        on screen on them, with P(f) computed if they are the first to draw it."""
+        on screen on them, with the parts computed that they are the first to draw."""
         solution = self.solution
-        if (solution is not None and solution.distribution is None
-                and key not in self.views.shown and self.views.draws("distribution", tab=key)):
-            solution = replace(solution, distribution=solve.distribution_of(
-                solution.contacts.forces, self._dem_run if solution.dem is not None else None))
+        if solution is not None and key not in self.views.shown:
+            for part in solve.ON_DEMAND:
+                if getattr(solution, part) is None and self.views.draws(part, tab=key):
+                    solution = self.solver.on_demand(
+                        solution, part, self._dem_run if solution.dem is not None else None)
         if self.views.show(key, solution) and solution is not self.solution:
             self._redraw(solution)  # the P(f) sentence, and what the next redraw compares
 
@@ -382,10 +384,10 @@ class Explorer(param.Parameterized):
                 self._redraw(replace(solution, dem_status=status))
             return
         dem = None if run is None else grains.dem_curve(run, solution)
-        distribution = (solve.distribution_of(solution.contacts.forces, run)
-                        if self.views.draws("distribution") else None)
-        self._redraw(replace(solution, dem=dem, dem_status=status,
-                             distribution=distribution))
+        solution = replace(solution, dem=dem, dem_status=status, distribution=None)
+        if self.views.draws("distribution"):
+            solution = self.solver.on_demand(solution, "distribution", run)
+        self._redraw(solution)
 
     # -- real grains in 3-D: Fig. 7's cylinder, only while its switch is on ---------------
 

@@ -290,7 +290,8 @@ class Solution:
     query: str  # the scene as a URL query
     contacts: ContactForces
     curves: BaseCurves
-    saturation: SaturationView  # the paper's Fig. 7, granpack's model lines
+    #: The paper's Fig. 7, granpack's model lines; None until a view built draws them.
+    saturation: SaturationView | None
     experiments: tuple[Experiment, ...]
     #: Seconds each fidelity level took: "network", "mean field", "Janssen".
     timings: Mapping[str, float] = field(default_factory=dict)

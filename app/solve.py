@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import functools
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Collection, Iterator, Mapping
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 from urllib.parse import urlencode
 
@@ -35,6 +36,7 @@ from granpack.meanfield2d import meanfield_curve, meanfield_saturation
 from granpack.saturation import (
     DEFAULT_MAX_DIAMETER,
     GRAIN_RADII,
+    SaturationView,
     fit_wall_friction,
     model_over_points,
     saturation_lines,
@@ -62,6 +64,9 @@ if TYPE_CHECKING:  # the DEM's engine (pymunk) is loaded only by what runs it
 #: per contact: a layer is then under 2 px high at projector size, and painting every
 #: segment and disc in software rendering costs several hundred ms.
 MAX_SEGMENTS = 20_000
+#: Parts of a Solution that only one tab's views draw (P(f), Fig. 7's lines: about 0.5 ms
+#: of a redraw each): the explorer computes them only once a view built draws them.
+ON_DEMAND = ("distribution", "saturation")
 
 #: Contact forces per chunk of an ensemble (packings x layers x 2m): about 20 ms of one
 #: core at 1e8 contact forces a second, so a superseded ensemble stops soon and its
@@ -210,9 +215,15 @@ class Solver:
         """Whether any cached array is still held."""
         return any(x is not None for x in (self._column, self._packing, self._network))
 
-    def solve(self, scene: Scene | Mapping[str, Any], *, distribution: bool = True) -> Solution:
-        """Everything the views show for ``scene``, P(f) only if ``distribution`` (its view
-        may not be built); raises what the model refuses."""
+    def solve(self, scene: Scene | Mapping[str, Any], *,
+              skip: Collection[str] = ()) -> Solution:
+        """Everything the views show for ``scene`` but the parts of :data:`ON_DEMAND`
+        named in ``skip`` (None: no view built draws them; :meth:`on_demand` computes
+        one later); raises what the model refuses."""
+        unknown = set(skip) - set(ON_DEMAND)
+        if unknown:
+            raise TypeError(f"Solver.solve: skip names parts of {', '.join(ON_DEMAND)}; "
+                            f"got {', '.join(sorted(unknown))}")
         values = scene.values() if isinstance(scene, Scene) else dict(scene)
         start = time.perf_counter()
         check_drawable(values)
@@ -224,16 +235,33 @@ class Solver:
                                  top_distribution(column.m, load) * top,
                                  int(np.count_nonzero(network.tension)))
         curves = self._curves(column, network, values, top, timings)
-        fig7 = saturation_lines(column, values["r_ratio"], GRAIN_RADII,
-                                 DEFAULT_MAX_DIAMETER)
         return Solution(
             scene=values, query=urlencode(Scene.query_of(values)), contacts=contacts,
-            curves=curves, saturation=fig7, experiments=experiments(), timings=timings,
+            curves=curves, experiments=experiments(), timings=timings,
             seconds=time.perf_counter() - start,
-            distribution=distribution_of(network.forces, None) if distribution else None,
+            saturation=None if "saturation" in skip else self._saturation(column, values),
+            distribution=(None if "distribution" in skip
+                          else distribution_of(network.forces, None)),
             fig7_fits=fig7_fits(),
             limits=limits_of(column),
         )
+
+    def on_demand(self, solution: Solution, part: str, dem: DemRun | None = None) -> Solution:
+        """``solution`` with its part ``part`` of :data:`ON_DEMAND` computed, P(f) with
+        the DEM's ``dem`` beside the model's."""
+        if part == "distribution":
+            return replace(solution, distribution=distribution_of(
+                solution.contacts.forces, dem))
+        if part == "saturation":
+            values = solution.scene
+            return replace(solution, saturation=self._saturation(self.column(values), values))
+        raise TypeError(f"Solver.on_demand: part must be one of {', '.join(ON_DEMAND)}; "
+                        f"got {part!r}")
+
+    @staticmethod
+    def _saturation(column: Column2D, values: Mapping[str, Any]) -> SaturationView:
+        """Fig. 7's lines for the scene's grains (eq. 19 at each bead size of the data)."""
+        return saturation_lines(column, values["r_ratio"], GRAIN_RADII, DEFAULT_MAX_DIAMETER)
 
     def column(self, values: Mapping[str, Any]) -> Column2D:
         """The scene's column, kept while the scene's column inputs stay the same."""

@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
-import panel as pn
+import dataclasses
 
+import numpy as np
+import panel as pn
+import pytest
+
+from app import solve
 from app.explorer import Explorer
 from app.page import build_page
+from app.scene import Scene
 from app.views import Views, registered
 from tests.harness import tab_titles
 
@@ -36,7 +42,9 @@ def test_a_tab_shown_is_built_with_the_solution_on_screen_and_follows_it_after()
     tabs.active = at
     saturation = explorer.views.saturation
     assert saturation is not None and explorer.views.fig7fit is not None
-    assert saturation.solution is explorer.solution
+    # The solution on screen, with Fig. 7's lines computed now that a view draws them.
+    assert saturation.solution.scene == explorer.solution.scene
+    assert saturation.solution.saturation is explorer.solution.saturation is not None
     assert explorer.views.holder("saturation").objects[0] is saturation.__panel__()
     eager = Explorer(explorer.scene.__class__(**explorer.good))
     assert saturation.csv() == eager.views.saturation.csv()  # the same picture
@@ -51,24 +59,60 @@ def test_an_explorer_without_a_page_builds_every_view():
     assert not views.holders
 
 
-def test_p_of_f_is_computed_once_its_tab_is_shown_and_is_the_eager_one():
-    # Its histogram is half a millisecond of every redraw: none until a view draws it.
+def _bars(view) -> dict[str, list]:
+    return {k: list(v) for k, v in view.bars.data.items()}
+
+
+#: Each part computed only once a view draws it: the tab that draws it, its view, and
+#: what that view draws, to compare.
+ON_DEMAND = {"distribution": ("P(f)", "distribution", _bars),
+             "saturation": ("Fig. 7", "saturation", lambda view: view.csv())}
+
+
+@pytest.mark.parametrize("part", solve.ON_DEMAND)
+def test_a_part_is_computed_once_its_tab_is_shown_and_is_the_eager_one(part):
+    # P(f)'s histogram and Fig. 7's lines are each about half a millisecond of every
+    # redraw: none until a view draws them.
+    title, key, drawn = ON_DEMAND[part]
     page = build_page({"m": "12"}, lazy=True)
     explorer, tabs = page.explorer, _tabs(page)
     explorer.scene.phi = 21.0
-    assert explorer.solution.distribution is None
-    sentence = explorer.views.status.sentence_of("distribution")
-    assert sentence.text == "The force distribution is not computed yet."
-    tabs.active = [c.tab for c in registered() if c.tab is not None].index("P(f)")
-    shown = explorer.views.distribution
+    assert getattr(explorer.solution, part) is None
+    sentence = explorer.views.status.sentence_of(key)
+    assert "not computed yet" in sentence.text
+    tabs.active = [c.tab for c in registered() if c.tab is not None].index(title)
+    shown = getattr(explorer.views, key)
     eager = Explorer(explorer.scene.__class__(**explorer.good))
-    assert explorer.solution.distribution is not None
-    assert shown.solution.distribution is explorer.solution.distribution
-    drawn, same = shown.bars.data, eager.views.distribution.bars.data
-    assert len(drawn["top"]) > 0 and set(drawn) == set(same)
-    assert all(list(drawn[k]) == list(same[k]) for k in drawn)  # the same P(f)
-    assert sentence.text == eager.views.status.sentence_of("distribution").text
-    assert "standard deviation" in sentence.text
+    assert getattr(explorer.solution, part) is not None
+    assert getattr(shown.solution, part) is getattr(explorer.solution, part)
+    assert drawn(shown) == drawn(getattr(eager.views, key))  # the same picture
+    assert sentence.text == eager.views.status.sentence_of(key).text
+    assert "not computed" not in sentence.text
     explorer.scene.phi = 22.0  # computed at every redraw from now on
-    assert explorer.solution.distribution is not None
-    assert list(shown.bars.data["top"]) != list(same["top"])
+    assert getattr(explorer.solution, part) is not None
+    assert drawn(shown) != drawn(getattr(eager.views, key))
+
+
+def _same(a, b) -> bool:
+    """Equal, arrays and dataclasses of arrays compared value by value."""
+    if dataclasses.is_dataclass(a):
+        return type(a) is type(b) and all(
+            _same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a))
+    if isinstance(a, np.ndarray):
+        return np.array_equal(a, b)
+    if isinstance(a, tuple | list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return a == b
+
+
+def test_a_solver_computes_only_the_parts_asked_for():
+    solver = solve.Solver()
+    lean = solver.solve(Scene(m=6, layers=20), skip=solve.ON_DEMAND)
+    assert lean.distribution is None and lean.saturation is None
+    full = solver.solve(Scene(m=6, layers=20))
+    for part in solve.ON_DEMAND:
+        assert _same(getattr(solver.on_demand(lean, part), part), getattr(full, part))
+    with pytest.raises(TypeError, match="skip names parts of distribution, saturation"):
+        solver.solve(Scene(), skip=["contacts"])
+    with pytest.raises(TypeError, match="part must be one of distribution, saturation"):
+        solver.on_demand(lean, "silo")

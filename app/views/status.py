@@ -143,8 +143,8 @@ class StatusBar:
         text = status_text(solution)
         self.source.data.update(text=[text], query=[solution.query],
                                 redraw=[self.source.data["redraw"][0] + 1])
-        self.line.text = text
-        self.line.detail = levels_text(solution)
+        # One update, not two: Panel styles the model anew at each (about 0.3 ms).
+        self.line.param.update(text=text, detail=levels_text(solution))
         self._solution = solution
         for key, said in self.sentences.items():
             words = sentence(key, solution)
