@@ -171,7 +171,7 @@ def test_a_saturation_pressure_within_doubles_is_given_where_its_load_is_not():
     mf = MeanField3D(2.0, 0.001953125, 2.233950444288815e-302, 0.0)
     A, B = mf.coefficients
     assert mf.saturation_pressure == pytest.approx(A * 2.0 + B * 0.001953125, rel=1e-11)
-    with pytest.raises(ModelLimitError, match="Q_sat of eq. .15.: past double precision"):
+    with pytest.raises(ModelLimitError, match=r"Q_sat of eq\. \(15\): past double precision"):
         _ = mf.saturation_load
 
 
