@@ -68,7 +68,7 @@ def test_m_and_layers_set_the_number_of_particles_and_contacts(e, m, layers):
     assert e.request("m", m) and e.request("layers", layers)
     column = column_of(e.scene.values())
     fmap = e.views.forcemap
-    assert len(fmap.contacts.data["fn"]) == layers * 2 * m
+    assert len(fmap.contacts.data["force"]) == layers * 2 * m
     assert len(fmap.grains.data["x"]) == column.particles[0].size + m + layers % 2
     assert len(drawn_network(e)) == layers
 

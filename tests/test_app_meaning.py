@@ -269,14 +269,17 @@ def explorer_with_shipped_dem() -> Explorer:
 
 def test_the_models_colour_scale_and_status_never_follow_the_dem():
     e = explorer_with_shipped_dem()
-    model = e.views.forcemap.contacts.data["fn"].copy()
+    fmap = e.views.forcemap
+    model = fmap.contacts.data["force"].copy()
     f_max = e.solution.contacts.f_max
     assert f_max == pytest.approx(float(np.abs(e.solution.contacts.forces).max()))
+    assert fmap.mapper.high == f_max  # the top of the map's colour scale
     assert f"f_max = {f_max:.3g} N" in e.status
     assert e.request("dem", True) and e.solution.dem is not None
     dem_max = e.solution.dem.contacts.f_max
     assert dem_max > 2 * f_max  # a scale shared with the DEM would pale the model's map
-    np.testing.assert_array_equal(e.views.forcemap.contacts.data["fn"], model)
+    np.testing.assert_array_equal(fmap.contacts.data["force"], model)
+    assert fmap.mapper.high == f_max
     assert e.solution.contacts.f_max == f_max
     assert f"f_max = {f_max:.3g} N" in e.status and f"{dem_max:.3g}" not in e.status
     # The DEM's map spans its own largest force, and says so in words.

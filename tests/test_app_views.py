@@ -46,7 +46,7 @@ def explorer() -> Explorer:
 def test_a_new_friction_sends_the_forces_but_not_the_positions(explorer):
     sent = Sent(explorer)
     assert explorer.request("phi", 25.0)
-    assert sent.columns["contacts"] == {"force", "fn", "lw"}
+    assert sent.columns["contacts"] == {"force"}  # the browser maps colour and width
     assert "particles" not in sent.columns
     assert "frame" not in sent.columns and "loads" not in sent.columns
     assert sent.columns["curves"] == {"ys"}  # same layers, labels and styles

@@ -1,8 +1,11 @@
 """The paper's Fig. 3: every grain at its position, every contact a segment between centres.
 
 Positions go out as float32 in mm, forces as float32 in N. A new friction angle
-re-sends the force columns, never the positions: those are re-sent only when the
-packing's key changes.
+re-sends the forces alone, never the positions: those are re-sent only when the
+packing's key changes. The browser maps each force to its colour and its line width
+itself (the colour scale's top is f_max), so that a redraw sends one array of the
+contacts, not three (a third of the bytes: 32 kB a redraw at the default scene, where a
+class's Wi-Fi carries every student's).
 
 A tall column drawn whole would be a sliver a few pixels wide: the map then shows a
 window of its top, and a narrow overview beside it holds the whole column, with a box
@@ -17,6 +20,7 @@ from bokeh.models import (
     Circle,
     ColumnDataSource,
     CustomJS,
+    CustomJSTransform,
     GlyphRenderer,
     HoverTool,
     Image,
@@ -73,9 +77,24 @@ MAP_MIN_WIDTH = 330
 
 def line_widths(fn: np.ndarray) -> np.ndarray:
     """Line width of each contact, px, from f / f_max: tension at least mid-width, so
-    that a contact about to open is seen however weak it is."""
+    that a contact about to open is seen however weak it is (:data:`LINE_WIDTHS_JS` in
+    the browser)."""
     width = MIN_WIDTH + (MAX_WIDTH - MIN_WIDTH) * np.abs(fn)
     return np.where(fn < 0.0, np.maximum(width, TENSION_WIDTH), width)
+
+
+#: :func:`line_widths` in the browser, of the forces in N (``xs``) and the colour
+#: scale whose top is f_max (``scale``).
+LINE_WIDTHS_JS = f"""
+const top = scale.high > 0 ? scale.high : 1.0;
+const out = new Float32Array(xs.length);
+for (let i = 0; i < xs.length; i++) {{
+  const fn = xs[i] / top;
+  const width = {MIN_WIDTH} + {MAX_WIDTH - MIN_WIDTH} * Math.abs(fn);
+  out[i] = fn < 0 ? Math.max(width, {TENSION_WIDTH}) : width;
+}}
+return out;
+"""
 
 
 #: The colour scale of the forces: the model's map and the DEM's each span it over their
@@ -105,7 +124,7 @@ class ForceMap(View):
     def __init__(self) -> None:
         self.grains = ColumnDataSource(dict(x=[], y=[], r=[], fill=[]), name="particles")
         self.contacts = ColumnDataSource(
-            dict(x0=[], y0=[], x1=[], y1=[], row=[], contact=[], force=[], fn=[], lw=[]),
+            dict(x0=[], y0=[], x1=[], y1=[], row=[], contact=[], force=[]),
             name="contacts",
         )
         self.image = ColumnDataSource(dict(image=[], x=[], y=[], dw=[], dh=[]),
@@ -126,17 +145,19 @@ class ForceMap(View):
                                           line_width="width"))
         fig.add_glyph(self.grains, Circle(x="x", y="y", radius="r", fill_color="fill",
                                           line_color=GRAIN_LINE, line_width=0.6))
-        # The image maps forces in N, so that its hover reads newtons; its top is f_max.
-        # Its renderers are made with the first packing drawn as an image (_with_image).
-        self.image_mapper = LinearColorMapper(palette=FORCE_PALETTE, low=0.0, high=1.0,
-                                              low_color=TENSION_COLOR)
+        # Forces in N are mapped to colours from 0 to f_max (:meth:`draw` sets its top),
+        # tension in a colour of its own; the segments and the image share the scale.
+        # The image's renderers are made with the first packing drawn as an image.
+        self.mapper = mapper = LinearColorMapper(palette=FORCE_PALETTE, low=0.0, high=1.0,
+                                                 low_color=TENSION_COLOR, name="force-scale")
         self._image: GlyphRenderer | None = None
         self._over_image: GlyphRenderer | None = None
-        mapper = LinearColorMapper(palette=FORCE_PALETTE, low=0.0, high=1.0,
-                                   low_color=TENSION_COLOR)
+        widths = CustomJSTransform(args=dict(scale=mapper), v_func=LINE_WIDTHS_JS,
+                                   name="force-widths")
         self._segments = fig.add_glyph(self.contacts, Segment(
-            x0="x0", y0="y0", x1="x1", y1="y1", line_width="lw",
-            line_color={"field": "fn", "transform": mapper}))
+            x0="x0", y0="y0", x1="x1", y1="y1",
+            line_width={"field": "force", "transform": widths},
+            line_color={"field": "force", "transform": mapper}))
         heads = fig.add_glyph(self.loads, Scatter(x="x", y="y", marker="inverted_triangle", size=12,
                                                   fill_color=LOAD_COLOR, line_color=LOAD_COLOR))
         fig.add_tools(
@@ -176,7 +197,7 @@ class ForceMap(View):
                                            line_width=1.5))
         self._over_segments = over.add_glyph(self.contacts, Segment(
             x0="x0", y0="y0", x1="x1", y1="y1", line_width=1.0,
-            line_color={"field": "fn", "transform": mapper}))
+            line_color={"field": "force", "transform": mapper}))
         window = RangeTool(y_range=self.figure.y_range)
         window.overlay.fill_color = "#0072b2"
         window.overlay.fill_alpha = 0.15
@@ -209,14 +230,12 @@ class ForceMap(View):
             self._key = packing.key
         forces = part.forces
         f_max = part.f_max
+        self.mapper.high = f_max if f_max > 0.0 else 1.0  # the scale first, then the forces
         if packing.segments is not None:
-            fn = (forces / f_max if f_max > 0.0 else forces).ravel()
-            self.contacts.data.update(force=f32(forces.ravel()), fn=f32(fn),
-                                      lw=f32(line_widths(fn)))
+            self.contacts.data.update(force=f32(forces.ravel()))
         else:
             # Image rows run bottom-up; the bottom row is the one on the base.
             self.image.data.update(image=[f32(forces[::-1])])
-            self.image_mapper.high = f_max if f_max > 0.0 else 1.0
         self._draw_loads(part)
         rows = self.legend.rows
         drawn = self.legend.only([label for (_, label), shown in zip(
@@ -235,8 +254,7 @@ class ForceMap(View):
                 x0=f32(x0.ravel() * MM), y0=f32(y0.ravel() * MM),
                 x1=f32(x1.ravel() * MM), y1=f32(y1.ravel() * MM),
                 row=rows.ravel() + 1, contact=cols.ravel() + 1,
-                force=np.zeros(n, np.float32), fn=np.zeros(n, np.float32),
-                lw=np.zeros(n, np.float32),
+                force=np.zeros(n, np.float32),
             )
             self.image.data = dict(image=[], x=[], y=[], dw=[], dh=[])
             self.mode = "segments"
@@ -266,7 +284,7 @@ class ForceMap(View):
 
         def renderer() -> GlyphRenderer:
             return GlyphRenderer(data_source=self.image, glyph=Image(
-                image="image", x="x", y="y", dw="dw", dh="dh", color_mapper=self.image_mapper))
+                image="image", x="x", y="y", dw="dw", dh="dh", color_mapper=self.mapper))
 
         fig, over = self.figure, self.overview
         self._image, self._over_image = renderer(), renderer()

@@ -122,6 +122,42 @@ def test_the_phi_slider_redraws_the_base_pressure_curve_live(open_page):
     assert network_curve(again) == after
 
 
+# The map's line widths as the browser computes them from the forces it holds, and the
+# top of its colour scale.
+WIDTHS = """(forces) => {
+  const doc = Bokeh.documents[0];
+  const widths = doc.get_model_by_name("force-widths");
+  const held = doc.get_model_by_name("contacts").data.force;
+  return {high: doc.get_model_by_name("force-scale").high,
+          widths: Array.from(widths.v_compute(forces ?? held))};
+}"""
+
+
+@pytest.mark.browser
+def test_the_browser_maps_the_forces_to_the_widths_and_scale_of_the_server(open_page):
+    # Only the forces are sent; their colours and widths are made in the browser.
+    from app.views.forcemap import TENSION_WIDTH, line_widths
+
+    page = open_page()
+    before = redraws(page)
+    page.locator(".control-phi .noUi-handle").focus()
+    page.keyboard.press("ArrowRight")  # a new f_max
+    page.wait_for_function(REDRAWN, arg=before)
+    forces = np.array(page.evaluate(DATA, "contacts")["force"])
+    drawn = page.evaluate(WIDTHS, None)
+    f_max = float(page.evaluate(f"() => {STATUS}.text[0]").split("f_max = ")[1].split()[0])
+    assert drawn["high"] == pytest.approx(f_max, rel=1e-3)  # the status line's, 3 digits
+    assert drawn["high"] == pytest.approx(float(np.abs(forces).max()), rel=1e-6)
+    np.testing.assert_allclose(drawn["widths"], line_widths(forces / drawn["high"]),
+                               rtol=1e-6)
+    # Tension, none in this scene: at least mid-width, however weak.
+    high = drawn["high"]
+    edge = page.evaluate(WIDTHS, [-1e-6 * high, -high, 0.0, 0.5 * high, high])["widths"]
+    np.testing.assert_allclose(edge, line_widths(np.array([-1e-6, -1.0, 0.0, 0.5, 1.0])),
+                               rtol=1e-6)
+    assert edge[0] == pytest.approx(TENSION_WIDTH)
+
+
 @pytest.mark.browser
 def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page, tmp_path):
     page = open_page()
