@@ -104,9 +104,14 @@ def test_the_tooltips_read_each_curves_value_and_the_fig7_lines():
     hover = [t for t in curve.figure.tools if isinstance(t, HoverTool) and t.mode == "vline"]
     assert len(hover) == 1
     fields = " ".join(v for _, v in hover[0].tooltips)
-    for column in ("@network", "@meanfield", "@janssen", "@hydrostatic", "@depth"):
+    for column in ("@network", "@depth", "@x"):
         assert column in fields
+    # The other curves are read from the curves' own source, by their labels.
+    at = hover[0].formatters["$index"]
+    for name, label in at.args["names"].items():
+        assert f"$index{{{name}}}" in fields and label in curve.curves.data["label"]
     table = curve.table.data
+    assert set(table) == {"x", "depth", "network"}  # no curve sent twice
     np.testing.assert_allclose(table["network"], curve.line(NETWORK), rtol=1e-6)
     assert len(table["depth"]) == e.scene.layers
     fig7 = [t for t in e.views.saturation.figure.tools if isinstance(t, HoverTool)]

@@ -8,6 +8,7 @@ import numpy as np
 import panel as pn
 from bokeh.models import (
     ColumnDataSource,
+    CustomJSHover,
     GlyphRenderer,
     HoverTool,
     MultiLine,
@@ -56,6 +57,16 @@ CURVE_STYLES = {
 }
 COMPARED = "compared curves, labelled"
 ENSEMBLE = "ensemble: mean and 5-95 % band"
+#: The curves the tooltip reads at the hovered layer, by the name its fields give them.
+HOVERED = {"meanfield": MEANFIELD, "janssen": JANSSEN, "hydrostatic": HYDROSTATIC}
+#: A curve's pressure at the hovered layer (``$index``), Pa, read from the curves' own
+#: source: the tooltip's ``$index{janssen}`` names the curve. So a redraw sends each
+#: curve once, not again in the tooltip's table.
+CURVE_AT_JS = """
+const k = curves.data.label.indexOf(names[format]);
+const v = k < 0 ? NaN : Number(curves.data.ys[k][value]);
+return Number.isFinite(v) ? Math.round(v).toLocaleString("en-US") : "–";
+"""
 #: The legend's width beside the plot, px: its longest label on one or two lines.
 LEGEND_WIDTH = 190
 #: Labels written on the plot closer than this share of the y axis are pushed apart.
@@ -100,14 +111,17 @@ class BaseCurvePlot(View):
                                        text_baseline="bottom", text_font_size="14px",
                                        text_color="#333333", y_offset=-3))
         # Each curve's own value under the cursor's column height: a line drawn
-        # transparent holds one row per layer, and the tooltip follows its x.
-        self.table = ColumnDataSource(dict(x=[], depth=[], network=[], meanfield=[],
-                                           janssen=[], hydrostatic=[]), name="curve-table")
+        # transparent along the network holds one row per layer, and the tooltip follows
+        # its x; the other curves are read from their own source at that row.
+        self.table = ColumnDataSource(dict(x=[], depth=[], network=[]), name="curve-table")
         probe = fig.add_glyph(self.table, glyphs.Line(x="x", y="network", line_alpha=0.0))
+        curve_at = CustomJSHover(args=dict(curves=self.curves, names=HOVERED),
+                                 code=CURVE_AT_JS, name="curve-at")
         fig.add_tools(HoverTool(renderers=[probe], mode="vline", tooltips=[
             ("column height", "@x{0} layers, @depth{0.000} m"),
-            ("force network", "@network{0,0} Pa"), ("mean field", "@meanfield{0,0} Pa"),
-            ("Janssen", "@janssen{0,0} Pa"), ("no friction", "@hydrostatic{0,0} Pa")]))
+            ("force network", "@network{0,0} Pa"), ("mean field", "$index{meanfield} Pa"),
+            ("Janssen", "$index{janssen} Pa"), ("no friction", "$index{hydrostatic} Pa")],
+            formatters={"$index": curve_at}))
         super().__init__(fig, self.legend)
         # The legend names only what is drawn: each part of the plot says what it draws
         # (:meth:`shows`), the curves here, the overlay's on the same figure its own.
@@ -231,10 +245,7 @@ class BaseCurvePlot(View):
                    + ([COMPARED] if curves.compare else []))
         empty = np.zeros(0)
         depth = curves.depth if curves.depth is not None else empty
-        update_source(self.table, x=n, depth=f32(depth), network=f32(curves.network),
-                      meanfield=f32(curves.meanfield), janssen=f32(curves.janssen),
-                      hydrostatic=f32(curves.hydrostatic if curves.hydrostatic is not None
-                                      else np.full(last, np.nan)))
+        update_source(self.table, x=n, depth=f32(depth), network=f32(curves.network))
         end = float(last + max(1, last // 50))
         self.x.set(0.0, end)
         if depth.size:  # depth in metres beside layers (the tooltip has each one's)

@@ -8,6 +8,7 @@ purpose by ``scripts/screenshots.py``.
 from __future__ import annotations
 
 import math
+import re
 from urllib.parse import parse_qs, urlparse
 
 import numpy as np
@@ -156,6 +157,36 @@ def test_the_browser_maps_the_forces_to_the_widths_and_scale_of_the_server(open_
     np.testing.assert_allclose(edge, line_widths(np.array([-1e-6, -1.0, 0.0, 0.5, 1.0])),
                                rtol=1e-6)
     assert edge[0] == pytest.approx(TENSION_WIDTH)
+
+
+# What the base curve's tooltip says of a curve at a layer (index from the top: 0).
+CURVE_AT = """([index, name]) => Bokeh.documents[0].get_model_by_name("curve-at")
+  .format(index, name, {index})"""
+
+
+@pytest.mark.browser
+def test_the_base_curves_tooltip_reads_each_curve_at_the_hovered_layer(open_page):
+    from app.views.basecurve import HOVERED
+
+    page = open_page("?m=6&layers=30")
+    curves = page.evaluate(DATA, "curves")
+    for index in (0, 13, 29):
+        for name, label in HOVERED.items():
+            value = curves["ys"][curves["label"].index(label)][index]
+            assert page.evaluate(CURVE_AT, [index, name]) == f"{round(value):,}"
+    assert page.evaluate(CURVE_AT, [30, "janssen"]) == "–"  # past the column: no value
+    # A real hover over the middle of the plot: the tooltip names the layer under the
+    # cursor and each curve's value there.
+    box = page.locator(".bk-Figure").nth(2).bounding_box()
+    page.mouse.move(box["x"] + 0.5 * box["width"], box["y"] + 0.5 * box["height"])
+    tip = page.locator(".bk-Tooltip .bk-tooltip-content").filter(has_text="Janssen").first
+    expect(tip).to_be_visible()
+    text = " ".join(tip.inner_text().split())
+    layer = int(re.search(r"column height: (\d+) layers", text).group(1))
+    assert 5 <= layer <= 25  # the middle of 30
+    for label in HOVERED.values():
+        value = curves["ys"][curves["label"].index(label)][layer - 1]
+        assert f"{label}: {round(value):,} Pa" in text
 
 
 @pytest.mark.browser
