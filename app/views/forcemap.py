@@ -2,10 +2,11 @@
 
 Positions go out as float32 in mm, forces as float32 in N. A new friction angle
 re-sends the forces alone, never the positions: those are re-sent only when the
-packing's key changes. The browser maps each force to its colour and its line width
-itself (the colour scale's top is f_max), so that a redraw sends one array of the
-contacts, not three (a third of the bytes: 32 kB a redraw at the default scene, where a
-class's Wi-Fi carries every student's).
+packing's key changes. What the browser can make, it makes: each force's colour and line
+width (the colour scale's top is f_max), a hovered contact's row and place (from its
+index), a grain's fill (from a 0 or 1, base or grain). So a redraw sends one array of the
+contacts, not three, and a new packing their ends alone (a class's Wi-Fi carries every
+student's redraws).
 
 A tall column drawn whole would be a sliver a few pixels wide: the map then shows a
 window of its top, and a narrow overview beside it holds the whole column, with a box
@@ -20,6 +21,7 @@ from bokeh.models import (
     Circle,
     ColumnDataSource,
     CustomJS,
+    CustomJSHover,
     CustomJSTransform,
     GlyphRenderer,
     HoverTool,
@@ -36,7 +38,7 @@ from bokeh.plotting import figure
 from ..bokeh_css import ROW_LEGEND
 from ..export import contact_forces_csv
 from ..solution import ContactForces, Packing, Solution
-from .base import MM, NARROW, View, f32, styled_figure, update_source
+from .base import MM, NARROW, View, f32, ints, styled_figure, update_source
 from .legend import Legend, Line, Marker, Scale
 
 #: Strong chains dark, weak ones pale: the paper's Fig. 3 draws strong chains black.
@@ -95,6 +97,12 @@ for (let i = 0; i < xs.length; i++) {{
 }}
 return out;
 """
+#: The row (the layer it is under) or the place in its row of the hovered contact
+#: (``$index``), counted from 1: contacts go row by row, ``per_row`` to a row.
+CONTACT_AT_JS = """
+const at = format == "row" ? Math.floor(value / per_row) : value % per_row;
+return String(at + 1);
+"""
 
 
 #: The colour scale of the forces: the model's map and the DEM's each span it over their
@@ -122,9 +130,9 @@ class ForceMap(View):
     ])
 
     def __init__(self) -> None:
-        self.grains = ColumnDataSource(dict(x=[], y=[], r=[], fill=[]), name="particles")
+        self.grains = ColumnDataSource(dict(x=[], y=[], r=[], base=[]), name="particles")
         self.contacts = ColumnDataSource(
-            dict(x0=[], y0=[], x1=[], y1=[], row=[], contact=[], force=[]),
+            dict(x0=[], y0=[], x1=[], y1=[], force=[]),
             name="contacts",
         )
         self.image = ColumnDataSource(dict(image=[], x=[], y=[], dw=[], dh=[]),
@@ -143,8 +151,12 @@ class ForceMap(View):
                             y_range=Range1d(0.0, 1.0, name="force-map-y"))
         fig.add_glyph(self.frame, Segment(x0="x0", y0="y0", x1="x1", y1="y1", line_color="color",
                                           line_width="width"))
-        fig.add_glyph(self.grains, Circle(x="x", y="y", radius="r", fill_color="fill",
-                                          line_color=GRAIN_LINE, line_width=0.6))
+        # The base layer, on which the column stands, is drawn darker than the grains: a
+        # 0 or 1 a grain, mapped in the browser, not a colour's name a grain.
+        base_or_grain = LinearColorMapper(palette=[GRAIN_FILL, BASE_FILL], low=0, high=1)
+        fig.add_glyph(self.grains, Circle(
+            x="x", y="y", radius="r", fill_color={"field": "base", "transform": base_or_grain},
+            line_color=GRAIN_LINE, line_width=0.6))
         # Forces in N are mapped to colours from 0 to f_max (:meth:`draw` sets its top),
         # tension in a colour of its own; the segments and the image share the scale.
         # The image's renderers are made with the first packing drawn as an image.
@@ -160,11 +172,14 @@ class ForceMap(View):
             line_color={"field": "force", "transform": mapper}))
         heads = fig.add_glyph(self.loads, Scatter(x="x", y="y", marker="inverted_triangle", size=12,
                                                   fill_color=LOAD_COLOR, line_color=LOAD_COLOR))
+        # Which contact is hovered follows from its index: no column of rows to send.
+        self._contact_at = CustomJSHover(args=dict(per_row=1), code=CONTACT_AT_JS,
+                                         name="contact-at")
         fig.add_tools(
             HoverTool(renderers=[self._segments], line_policy="interp",
-                      tooltips=[("force", "@force{%.4g} N"), ("under layer", "@row"),
-                                ("contact", "@contact")],
-                      formatters={"@force": "printf"}),
+                      tooltips=[("force", "@force{%.4g} N"), ("under layer", "$index{row}"),
+                                ("contact", "$index{contact}")],
+                      formatters={"@force": "printf", "$index": self._contact_at}),
             HoverTool(renderers=[heads], tooltips=[("load on grain", "@load{%.4g} N")],
                       formatters={"@load": "printf"}),
         )
@@ -248,12 +263,11 @@ class ForceMap(View):
     def _draw_packing(self, packing: Packing, shape: tuple[int, ...]) -> None:
         if packing.segments is not None:
             x0, y0, x1, y1 = packing.segments
-            rows, cols = np.indices(x0.shape, dtype=np.int32)
             n = x0.size
+            self._contact_at.args = dict(per_row=int(x0.shape[1]))
             self.contacts.data = dict(
                 x0=f32(x0.ravel() * MM), y0=f32(y0.ravel() * MM),
                 x1=f32(x1.ravel() * MM), y1=f32(y1.ravel() * MM),
-                row=rows.ravel() + 1, contact=cols.ravel() + 1,
                 force=np.zeros(n, np.float32),
             )
             self.image.data = dict(image=[], x=[], y=[], dw=[], dh=[])
@@ -266,10 +280,8 @@ class ForceMap(View):
             self.image.data = dict(image=[np.zeros(shape, np.float32)], x=[x], y=[y],
                                    dw=[dw], dh=[dh])
             self.mode = "image"
-        # The base layer, on which the column stands, is drawn darker than the grains.
         self.grains.data = dict(x=f32(packing.x * MM), y=f32(packing.y * MM),
-                                r=f32(packing.r * MM),
-                                fill=np.where(packing.base, BASE_FILL, GRAIN_FILL))
+                                r=f32(packing.r * MM), base=ints(packing.base))
         self._segments.visible = self._over_segments.visible = self.mode == "segments"
         if self._image is not None and self._over_image is not None:
             self._image.visible = self._over_image.visible = self.mode == "image"

@@ -159,6 +159,26 @@ def test_the_browser_maps_the_forces_to_the_widths_and_scale_of_the_server(open_
     assert edge[0] == pytest.approx(TENSION_WIDTH)
 
 
+# What the force map's tooltip says of the contact at an index: its row and place.
+CONTACT_AT = """(index) => ["row", "contact"].map((part) =>
+  Bokeh.documents[0].get_model_by_name("contact-at").format(index, part, {index}))"""
+
+
+@pytest.mark.browser
+def test_the_force_maps_tooltip_names_the_row_and_place_of_each_contact(open_page):
+    page = open_page("?m=6&layers=30")
+    per_row = 2 * 6  # contacts a row, in the order granpack gives the forces
+    for index, row, place in ((0, 1, 1), (11, 1, 12), (12, 2, 1), (359, 30, 12)):
+        assert page.evaluate(CONTACT_AT, index) == [str(row), str(place)]
+    assert len(page.evaluate(DATA, "contacts")["force"]) == 30 * per_row
+    before = redraws(page)
+    page.locator(".control-m .noUi-handle").focus()
+    page.keyboard.press("ArrowRight")  # 7 grains a layer: 14 contacts a row
+    page.wait_for_function(REDRAWN, arg=before)
+    assert page.evaluate(CONTACT_AT, 14) == ["2", "1"]
+    assert page.evaluate(CONTACT_AT, 13) == ["1", "14"]
+
+
 # What the base curve's tooltip says of a curve at a layer (index from the top: 0).
 CURVE_AT = """([index, name]) => Bokeh.documents[0].get_model_by_name("curve-at")
   .format(index, name, {index})"""
