@@ -36,7 +36,6 @@ from granpack.meanfield2d import meanfield_curve, meanfield_saturation
 from granpack.saturation import (
     DEFAULT_MAX_DIAMETER,
     GRAIN_RADII,
-    SaturationView,
     fit_wall_friction,
     model_over_points,
     saturation_lines,
@@ -235,33 +234,30 @@ class Solver:
                                  top_distribution(column.m, load) * top,
                                  int(np.count_nonzero(network.tension)))
         curves = self._curves(column, network, values, top, timings)
-        return Solution(
+        solution = Solution(
             scene=values, query=urlencode(Scene.query_of(values)), contacts=contacts,
-            curves=curves, experiments=experiments(), timings=timings,
-            seconds=time.perf_counter() - start,
-            saturation=None if "saturation" in skip else self._saturation(column, values),
-            distribution=(None if "distribution" in skip
-                          else distribution_of(network.forces, None)),
-            fig7_fits=fig7_fits(),
+            curves=curves, saturation=None, experiments=experiments(), timings=timings,
+            seconds=time.perf_counter() - start, fig7_fits=fig7_fits(),
             limits=limits_of(column),
         )
+        for part in ON_DEMAND:  # computed as a lazy page computes them later
+            if part not in skip:
+                solution = self.on_demand(solution, part)
+        return solution
 
     def on_demand(self, solution: Solution, part: str, dem: DemRun | None = None) -> Solution:
-        """``solution`` with its part ``part`` of :data:`ON_DEMAND` computed, P(f) with
-        the DEM's ``dem`` beside the model's."""
+        """``solution`` with its part ``part`` of :data:`ON_DEMAND` computed: P(f), with
+        the DEM's ``dem`` beside the model's, or Fig. 7's lines for the scene's grains
+        (eq. 19 at each bead size of the data)."""
         if part == "distribution":
             return replace(solution, distribution=distribution_of(
                 solution.contacts.forces, dem))
         if part == "saturation":
-            values = solution.scene
-            return replace(solution, saturation=self._saturation(self.column(values), values))
+            column = self.column(solution.scene)
+            return replace(solution, saturation=saturation_lines(
+                column, solution.scene["r_ratio"], GRAIN_RADII, DEFAULT_MAX_DIAMETER))
         raise TypeError(f"Solver.on_demand: part must be one of {', '.join(ON_DEMAND)}; "
                         f"got {part!r}")
-
-    @staticmethod
-    def _saturation(column: Column2D, values: Mapping[str, Any]) -> SaturationView:
-        """Fig. 7's lines for the scene's grains (eq. 19 at each bead size of the data)."""
-        return saturation_lines(column, values["r_ratio"], GRAIN_RADII, DEFAULT_MAX_DIAMETER)
 
     def column(self, values: Mapping[str, Any]) -> Column2D:
         """The scene's column, kept while the scene's column inputs stay the same."""
