@@ -1,7 +1,9 @@
 """A lesson on the page: a bar above the pictures that steps through the lesson's scenes.
 
 Each step shows its title, one or two sentences and a question; the pictures stay dimmed
-until the student picks an answer and presses "Show me". "Back" and "Next" (and the
+until the student picks an answer and presses "Show me", which scrolls a screen too
+short for both (a projector's, in presenter mode) down to the pictures, the answer kept
+in sight. "Back" and "Next" (and the
 Left and Right arrow keys, unless a slider, a text field or a tab has the focus) step
 through; the address bar holds ``?lesson=<key>&step=<n>``, then only the values a
 student moved off the step's scene, so each step has its own link. The presenter toggle
@@ -83,6 +85,57 @@ window.addEventListener("keydown", press);
 """
 
 
+#: The class of the answer's words, once shown.
+SAID_CLASS = "lesson-said"
+#: px: the answer's least height once shown, one line of its words.
+ANSWER_MIN_PX = 24
+#: Run in the browser when "Show me" is pressed: once the server's answer is on the page,
+#: and on a screen too short for the bar and the pictures (a projector's 1280 x 720 in
+#: presenter mode, a phone), scroll down until the pictures' plots end on screen, but
+#: never past the answer's first line. Two frames after the answer came, so that its
+#: lines have pushed the pictures down; after 10 s without it, nothing.
+SHOW_PICTURES = f'const SAID = "{SAID_CLASS}";' + """
+const still = window.matchMedia("(prefers-reduced-motion: reduce)").matches;
+const everything = () => {
+  const all = [];
+  const walk = (root) => {
+    for (const el of root.querySelectorAll("*")) {
+      all.push(el);
+      if (el.shadowRoot) walk(el.shadowRoot);
+    }
+  };
+  walk(document);
+  return all;
+};
+const place = () => {
+  const all = everything();
+  const answer = all.find((el) => el.classList && el.classList.contains("lesson-answer"));
+  const bottoms = all.filter((el) => el.tagName === "CANVAS")
+    .map((c) => c.getBoundingClientRect()).filter((r) => r.width > 0 && r.height > 0)
+    .map((r) => r.bottom);
+  if (!answer || !bottoms.length) return;
+  const by = Math.min(Math.max(...bottoms) + 8 - window.innerHeight,
+                      answer.getBoundingClientRect().top - 8);
+  if (by > 1) window.scrollBy({top: by, behavior: still ? "auto" : "smooth"});
+};
+const start = Date.now();
+const wait = () => {
+  const said = everything().some((el) => el.classList && el.classList.contains(SAID));
+  if (said) requestAnimationFrame(() => requestAnimationFrame(place));
+  else if (Date.now() - start < 10000) setTimeout(wait, 50);
+};
+wait();
+"""
+#: Run in the browser when "Back" or "Next" is pressed (by a click or an arrow key): a
+#: page scrolled down to a step's pictures goes back to the top, to the next question.
+TO_QUESTION = """
+if (window.scrollY > 0) {
+  const still = window.matchMedia("(prefers-reduced-motion: reduce)").matches;
+  window.scrollTo({top: 0, behavior: still ? "auto" : "smooth"});
+}
+"""
+
+
 def arrow_keys() -> None:
     """Let the Left and Right arrow keys of the session's page step the lesson (outside
     a served session, nothing)."""
@@ -122,6 +175,9 @@ class LessonBar:
                                   css_classes=["lesson-choices"], stylesheets=[NARROW_GROW])
         self.answer = pn.pane.HTML("", css_classes=["lesson-answer"], margin=(0, 8),
                                    sizing_mode="stretch_width", stylesheets=[NARROW_GROW])
+        self.show.js_on_click(code=SHOW_PICTURES)
+        for button in (self.back, self.next):
+            button.js_on_click(code=TO_QUESTION)
         arrow_keys()
         presenter.state.param.watch(lambda e: self._address(), "on")
         self.panel = pn.Column(
@@ -168,11 +224,21 @@ class LessonBar:
         if self.chosen is None:
             return
         self.revealed = True
-        self._dim(False)
         right = self.chosen == self.step.answer
         mark = "Right." if right else f"Not quite: {html.escape(self.step.answer)}."
-        self.answer.object = (f"<div style='font-size:17px;color:#1d3b17'><b>{mark}</b> "
-                              f"{html.escape(self.step.reveal)}</div>")
+        with pn.io.hold():
+            self._dim(False)
+            self._say(f"<div class='{SAID_CLASS}' style='font-size:17px;color:#1d3b17'>"
+                      f"<b>{mark}</b> {html.escape(self.step.reveal)}</div>")
+
+    def _say(self, words: str) -> None:
+        """Put ``words`` under the choices (or none), and have the page laid out again.
+        BokehJS lays its plots out again when a layout property changes, not when a
+        text's lines push them down: without the answer's least height, which changes
+        with it, the plots under the bar kept their taller canvases, drawn over the
+        legends under them."""
+        self.answer.object = words
+        self.answer.min_height = ANSWER_MIN_PX if words else None
 
     def _show_step(self) -> None:
         step, n = self.step, len(self.lesson.steps)
@@ -193,7 +259,7 @@ class LessonBar:
             buttons.append(button)
         self.show.disabled = True
         self.choices.objects = [*buttons, self.show]
-        self.answer.object = ""
+        self._say("")
         self.back.disabled = self.index == 0
         self.next.disabled = self.index == n - 1
         self._dim(True)

@@ -51,6 +51,16 @@ OVER_LEGEND = f"""() => {{ {ALL_DEEP}
 }}"""
 
 
+#: [the top of the lesson's answer, the bottom of the figure ``name``, the window's
+#: height, its scroll], px.
+ANSWER_AND_PLOT = f"""(name) => {{ {FIND_DEEP}
+  const answer = findDeep(document, (e) => e.classList && e.classList.contains('lesson-answer'));
+  const fig = Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name(name)).el;
+  return [answer.getBoundingClientRect().top, fig.getBoundingClientRect().bottom,
+          window.innerHeight, window.scrollY];
+}}"""
+
+
 @pytest.fixture
 def projector(open_page):
     """``projector("?query")``: a fresh page at 1280 x 720, once it has drawn."""
@@ -121,11 +131,38 @@ def test_the_picture_waits_for_a_prediction(projector, tmp_path):
     expect(page.locator(".lesson-answer")).to_contain_text(step.reveal)
     page.wait_for_function(f"() => ({OPACITY})() === 1")
     page.wait_for_function(f"() => !({INERT})()")
+    # The answer's lines push the plots down, and the page is laid out again: the base
+    # curve's canvas, as tall as before, ran over its legend.
+    page.wait_for_timeout(500)
+    for bottom, top, legend_top, legend_bottom in page.evaluate(OVER_LEGEND):
+        assert bottom <= legend_top + 1 or top >= legend_bottom - 1
     page.screenshot(path=str(tmp_path / "lesson-step2-shown.png"))
     page.get_by_role("button", name="Next", exact=True).click()
     at_step(page, 3)
     assert page.evaluate(OPACITY) < 0.5  # the next step hides its picture again
     page.wait_for_function(INERT)
+
+
+@pytest.mark.browser
+def test_the_answer_brings_its_picture_onto_a_projectors_screen(projector, tmp_path):
+    """The last step in presenter mode: under the bar and the answer, the silo's plot
+    started 510 px down a 720 px screen. Shown, the page scrolls until the plot ends on
+    screen, the answer still there; Back takes it up to the question again."""
+    page = projector(f"?lesson=silo-effect&step={COUNT}&presenter=1")
+    at_step(page, COUNT)
+    _, bottom, height, scrolled = page.evaluate(ANSWER_AND_PLOT, "silo")
+    assert bottom > height and scrolled == 0  # what the step asks of the page
+    step = LESSON.steps[-1]
+    page.get_by_role("button", name=step.answer, exact=True).click()
+    page.get_by_role("button", name="Show me", exact=True).click()
+    expect(page.locator(".lesson-answer")).to_contain_text(step.reveal)
+    page.wait_for_function(f"(name) => {{ const [top, bottom, height] = ({ANSWER_AND_PLOT})(name);"
+                           " return bottom <= height && top >= 0; }", arg="silo",
+                           timeout=WAIT_MS)
+    page.screenshot(path=str(tmp_path / "lesson-last-step-shown.png"))
+    page.get_by_role("button", name="Back", exact=True).click()
+    at_step(page, COUNT - 1)
+    page.wait_for_function("() => window.scrollY === 0", timeout=WAIT_MS)
 
 
 @pytest.mark.browser
