@@ -3,11 +3,11 @@
 Each step shows its title, one or two sentences and a question; the pictures stay dimmed
 until the student picks an answer and presses "Show me", which scrolls a screen too
 short for both (a projector's, in presenter mode) down to the pictures, the answer kept
-in sight. "Back" and "Next" (and the
-Left and Right arrow keys, unless a slider, a text field or a tab has the focus) step
-through; the address bar holds ``?lesson=<key>&step=<n>``, then only the values a
-student moved off the step's scene, so each step has its own link. The presenter toggle
-(``app/presenter.py``) sits in the page's header.
+in sight. "Back" and "Next" (and the Left and Right arrow keys, unless a slider, a text
+field or a tab has the focus) step through; the address bar holds
+``?lesson=<key>&step=<n>``, then only the values a student moved off the step's scene,
+so each step has its own link. The presenter toggle (``app/presenter.py``) sits in the
+page's header.
 """
 
 from __future__ import annotations
