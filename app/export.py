@@ -104,9 +104,10 @@ def saturation_csv(view: SaturationView, experiments: Sequence[Experiment],
 
 
 def silo_csv(silo: SiloCurves) -> str:
-    """The silo: one row per depth, the model and both Janssen curves, Pa."""
+    """The silo: one row per depth, the model, both Janssen curves and rho g depth (no
+    wall friction), Pa."""
     rows = zip(silo.depth.tolist(), silo.model.tolist(), silo.janssen_en.tolist(),
-               silo.janssen_jaky.tolist(), strict=True)
+               silo.janssen_jaky.tolist(), silo.frictionless.tolist(), strict=True)
     return csv_text("vertical pressure in a silo, EN 1991-4 Annex E solid (granpack explorer)",
                 silo.inputs, ["depth_m", "model_Pa", "janssen_EN1991_K_Pa",
-                              "janssen_Jaky_K_Pa"], rows)
+                              "janssen_Jaky_K_Pa", "no_wall_friction_Pa"], rows)

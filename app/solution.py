@@ -261,12 +261,14 @@ class FitCurve:
 @dataclass(frozen=True)
 class SiloCurves:
     """Vertical pressure against depth in a silo, m and Pa: the model (3-D mean field)
-    and Janssen with K from Jaky and from EN 1991-4, for one bulk solid and wall type."""
+    and Janssen with K from Jaky and from EN 1991-4, for one bulk solid and wall type,
+    and rho g depth, the pressure with no wall friction."""
 
     depth: np.ndarray
     model: np.ndarray
     janssen_jaky: np.ndarray
     janssen_en: np.ndarray
+    frictionless: np.ndarray
     #: The inputs as used, for the legend and the file: name -> value (SI, degrees).
     inputs: Mapping[str, Any]
     #: Each curve's limit for an endless fill, Pa: "model", "jaky", "en".

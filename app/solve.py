@@ -114,7 +114,8 @@ def silo_of(values: Mapping[str, Any], settings: Mapping[str, Any]) -> SiloCurve
               "own_rho_kg_m3": solid.bulk_density(),
               "own_gamma_N_m3": solid.gamma_upper}
     return SiloCurves(depth=silo.depth, model=silo.model, janssen_jaky=silo.janssen_jaky,
-                      janssen_en=silo.janssen_en, inputs=inputs,
+                      janssen_en=silo.janssen_en, frictionless=silo.frictionless,
+                      inputs=inputs,
                       saturation={"model": silo.saturation_model,
                                   "jaky": silo.saturation_jaky, "en": silo.saturation_en})
 

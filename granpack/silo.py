@@ -100,6 +100,9 @@ class SiloPressures:
     model, janssen_jaky, janssen_en : (points,)
         The model's base pressure of a fill that deep (eq. 12 closed form over the
         section), and Janssen's with K from Jaky and with the standard's K_m, Pa.
+    frictionless : (points,)
+        rho g depth, Pa: what the floor would carry with no wall friction (mu_w -> 0 of
+        every curve), as under a fluid of the bulk density.
     saturation_model, saturation_jaky, saturation_en : float
         Their limits for an endless fill, Pa (eq. 15 and Janssen's).
     solid, wall, mu_w, phi, eps, rho, D, grain_diameter, layer_height
@@ -112,6 +115,7 @@ class SiloPressures:
     model: np.ndarray
     janssen_jaky: np.ndarray
     janssen_en: np.ndarray
+    frictionless: np.ndarray
     saturation_model: float
     saturation_jaky: float
     saturation_en: float
@@ -180,5 +184,6 @@ def silo_pressures(D: float, height: float, solid: str = "wheat", wall: str = "D
     sat = (model.saturation_pressure,
            *(janssen_saturation(D, rho, mu, K, g=g) for K in (bulk.K_jaky, bulk.K_m)))
     return SiloPressures(depth, model.pressure(layers), janssen[bulk.K_jaky],
-                         janssen[bulk.K_m], *sat, solid=bulk, wall=wall, mu_w=mu, phi=phi,
-                         eps=eps, rho=rho, D=D, grain_diameter=d, layer_height=layer)
+                         janssen[bulk.K_m], rho * g * depth, *sat, solid=bulk, wall=wall,
+                         mu_w=mu, phi=phi, eps=eps, rho=rho, D=D, grain_diameter=d,
+                         layer_height=layer)

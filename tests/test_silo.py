@@ -44,6 +44,21 @@ def test_janssen_with_the_standards_k_is_the_hand_computed_value():
     assert r.saturation_en == pytest.approx(9.0e3 / (0.54 * 0.38), rel=1e-12)
 
 
+@pytest.mark.parametrize("solid", sorted(bulk_solids()))
+@pytest.mark.parametrize("wall", WALL_TYPES)
+def test_every_curve_lies_under_the_frictionless_line_and_meets_it_at_the_top(solid, wall):
+    """With no wall friction the floor carries the whole fill, rho g z; each curve loses
+    some of it to the wall at every depth, and less the shallower the fill."""
+    r = silo_pressures(4.0, 20.0, solid, wall, g=9.8)
+    np.testing.assert_allclose(r.frictionless, r.rho * 9.8 * r.depth, rtol=1e-15)
+    for curve in (r.model, r.janssen_en, r.janssen_jaky):
+        assert curve[0] == 0.0 and np.all(curve[1:] < r.frictionless[1:])
+        share = curve[1:] / r.frictionless[1:]
+        assert np.all(np.diff(share) < 0.0)  # the wall's part grows with depth
+        assert share[0] > 0.98  # one layer down, nearly all of it
+        assert share[-1] < 0.5  # 5 diameters down, under half: the silo effect
+
+
 def test_the_models_curve_is_its_closed_form_at_whole_layers():
     r = silo_pressures(2.0, 10.0, "sand", "D3", grain_diameter=2e-3, eps=20.0)
     sand = bulk_solids()["sand"]

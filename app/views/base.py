@@ -37,6 +37,8 @@ from .picture import Picture
 
 #: Colours of the series in the line plots (colour-blind safe, Okabe-Ito).
 BLUE, ORANGE, GREEN, GREY = "#0072b2", "#e69f00", "#009e73", "#555555"
+#: A reference line drawn under the curves: no friction (the base curve, the silo).
+GREY_LINE = "#9a9a9a"
 MM = 1e3  # m -> mm, for axes a class reads
 #: Shorter arrays go to the browser as JSON lists: Bokeh sends each numpy array as two
 #: websocket frames of its own, which costs more than the numbers of a short one.

@@ -26,6 +26,7 @@ from .base import (
     BLUE,
     GREEN,
     GREY,
+    GREY_LINE,
     NARROW_GROW,
     ORANGE,
     StickyRange,
@@ -53,7 +54,7 @@ CURVE_STYLES = {
     MEANFIELD: (ORANGE, 3.0, "dashdot"),
     JANSSEN: (GREEN, 3.0, "dotted"),
     SATURATION: (GREY, 2.0, "dashed"),
-    HYDROSTATIC: ("#9a9a9a", 2.0, "solid"),
+    HYDROSTATIC: (GREY_LINE, 2.0, "solid"),
 }
 COMPARED = "compared curves, labelled"
 ENSEMBLE = "ensemble: mean and 5-95 % band"

@@ -24,6 +24,7 @@ from ..solution import SiloCurves, Solution
 from .base import (
     BLUE,
     GREEN,
+    GREY_LINE,
     ORANGE,
     StickyRange,
     View,
@@ -38,8 +39,9 @@ KPA = 1e-3  # Pa -> kPa, as engineers read silo pressures
 MODEL = "model (3-D mean field, eq. 12-15)"
 EN = "Janssen, K = K_m of EN 1991-4"
 JAKY = "Janssen, K = 1 − sin φ_im (Jaky)"
+FRICTIONLESS = "no wall friction, ρ g z"
 STYLES = {MODEL: (BLUE, 3.5, "solid"), EN: (GREEN, 3.0, "dashed"),
-          JAKY: (ORANGE, 3.0, "dotted")}
+          JAKY: (ORANGE, 3.0, "dotted"), FRICTIONLESS: (GREY_LINE, 2.0, "solid")}
 
 
 class SiloPlot(View):
@@ -55,7 +57,7 @@ class SiloPlot(View):
     while_shown = True
 
     def __init__(self) -> None:
-        self.source = ColumnDataSource(dict(depth=[], model=[], en=[], jaky=[]),
+        self.source = ColumnDataSource(dict(depth=[], model=[], en=[], jaky=[], none=[]),
                                        name="silo-curves")
         self.x = StickyRange("silo-x")
         self.y = StickyRange("silo-y")
@@ -63,14 +65,18 @@ class SiloPlot(View):
                             x_range=self.x.range, y_range=self.y.range)
         fig.xaxis.formatter = NumeralTickFormatter(format="0,0")
         lines = []
-        for label, column in ((JAKY, "jaky"), (EN, "en"), (MODEL, "model")):
+        # The straight line the curves bend away from, under them; the x range is the
+        # curves', so it runs out of the plot's right edge where they level off.
+        for label, column in ((FRICTIONLESS, "none"), (JAKY, "jaky"), (EN, "en"),
+                              (MODEL, "model")):
             color, width, dash = STYLES[label]
             line = glyphs.Line(x=column, y="depth", line_color=color, line_width=width,
                                line_dash=dash)
             lines.append(fig.add_glyph(self.source, line))
         fig.add_tools(HoverTool(renderers=[lines[-1]], mode="hline", tooltips=[
             ("depth", "@depth{0.00} m"), ("model", "@model{0,0.0} kPa"),
-            ("Janssen, EN 1991-4 K", "@en{0,0.0} kPa"), ("Janssen, Jaky K", "@jaky{0,0.0} kPa")]))
+            ("Janssen, EN 1991-4 K", "@en{0,0.0} kPa"), ("Janssen, Jaky K", "@jaky{0,0.0} kPa"),
+            ("no wall friction", "@none{0,0.0} kPa")]))
         legend = self._legend_of(None)
         self._legend = pn.pane.HTML(legend.html(), width=290)
         super().__init__(fig, legend)
@@ -125,7 +131,7 @@ class SiloPlot(View):
 
     @staticmethod
     def _legend_of(silo: SiloCurves | None) -> Legend:
-        rows = [([Line(*STYLES[label])], label) for label in (MODEL, EN, JAKY)]
+        rows = [([Line(*STYLES[label])], label) for label in (MODEL, EN, JAKY, FRICTIONLESS)]
         if silo is None:
             return Legend.of(rows)
         i = silo.inputs
@@ -137,7 +143,8 @@ class SiloPlot(View):
                 f"{i['K_jaky']:.2f}; model with the sidebar's "
                 f"{i['grain_diameter_m'] * 1e3:.3g} mm grains, ε = {i['eps_deg']:g}°. "
                 f"At the floor: model {silo.model[-1] * KPA:,.1f}, EN K "
-                f"{silo.janssen_en[-1] * KPA:,.1f}, Jaky K {silo.janssen_jaky[-1] * KPA:,.1f} kPa.")
+                f"{silo.janssen_en[-1] * KPA:,.1f}, Jaky K {silo.janssen_jaky[-1] * KPA:,.1f}, "
+                f"no wall friction {silo.frictionless[-1] * KPA:,.1f} kPa.")
         return Legend.of(rows, note)
 
     def draw(self, solution: Solution, changed: frozenset[str]) -> None:
@@ -145,7 +152,8 @@ class SiloPlot(View):
         silo = solution.silo
         assert silo is not None
         update_source(self.source, depth=f32(silo.depth), model=f32(silo.model * KPA),
-                      en=f32(silo.janssen_en * KPA), jaky=f32(silo.janssen_jaky * KPA))
+                      en=f32(silo.janssen_en * KPA), jaky=f32(silo.janssen_jaky * KPA),
+                      none=f32(silo.frictionless * KPA))
         top = max(float(np.max(p)) for p in (silo.model, silo.janssen_en, silo.janssen_jaky))
         self.x.fit(0.0, top * KPA)
         # Depth runs down from the top surface, as in the silo.
