@@ -41,6 +41,7 @@ from pathlib import Path
 import convergence
 import ladder
 import numpy as np
+import poured_stiffness
 import sections
 
 from granpack import Column2D, MeanField3D, base_curve, solve_network
@@ -504,9 +505,10 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     text = markdown(info, all_rows, infos, target_rows, mem, digits, three_d, args.quick)
     text += "\n" + "\n".join(ladder.markdown(dem)) + "\n"
-    kept = sections.section(convergence.HEADING)  # measured by its own benchmark
-    if kept is not None:
-        text += "\n" + kept.rstrip("\n") + "\n"
+    for heading in (convergence.HEADING, poured_stiffness.HEADING):  # their own benchmarks'
+        kept = sections.section(heading)
+        if kept is not None:
+            text += "\n" + kept.rstrip("\n") + "\n"
     (ASSETS / "fidelity.md").write_text(text, encoding="utf-8")
     plot(all_rows, infos, ASSETS / "fidelity.png", info)
     print(f"\nwrote {ASSETS / 'fidelity.md'} and {ASSETS / 'fidelity.png'}")

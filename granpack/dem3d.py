@@ -201,8 +201,9 @@ def simulate(cylinder: Cylinder, *, protocol: str = "mobilised",
         upward (the state the 3-D model's eq. 12-20 assume, Vanel and Clement 1999).
         **"poured" is not a reference**: a deep poured pile's base load rises with the
         grains' stiffness (0.55, 0.62, 0.65 of the weight at 1, 10, 30 MPa, D/d = 7 at
-        3.9 D; ``benchmarks/convergence.py``), where a mobilised one's does not
-        (``REFERENCE_PROTOCOL``).
+        3.9 D; ``benchmarks/convergence.py``), and on to 0.87 at 3 GPa with no limit in
+        reach (``benchmarks/poured_stiffness.py``), where a mobilised one's does not
+        move (``REFERENCE_PROTOCOL``).
     fills : sequence of int, optional
         Spheres poured at each measurement, strictly increasing in [1, spheres]; default
         ``DEFAULT_FILLS`` counts evenly spread, ending at all spheres.

@@ -132,3 +132,25 @@ def test_the_poured_3d_stiffness_quoted_is_the_committed_sweep():
     assert (f"moves {float(numerics[1]):.0f} % with its grains' stiffness), the same beads "
             f"reach their saturation at about 4 D, and eq. (19) carries {at_saturation[0]} to "
             f"{at_saturation[-1]} times it") in prose
+
+
+def test_the_poured_pile_against_stiffer_grains_quoted_is_the_committed_run():
+    """The stiffness sweep of the poured pile (``benchmarks/poured_stiffness.py``): the
+    README's figures are its table's, and the table shows what the README says of it:
+    the stiffer the grains, the more on the base and the less of the wall's friction."""
+    table = REPORT.split("## Poured 3-D piles against the grains' stiffness", 1)[1]
+    found = rows(table, "Young's modulus")
+    moduli = [float(c[0].split()[0]) for c in found]
+    means = [c[2].split()[0] for c in found]
+    mobilised = [c[3].split()[0] for c in found]
+    assert moduli == [1, 10, 100, 1000, 3000]  # MPa
+    assert sorted(means, key=float) == means and sorted(mobilised, key=float)[::-1] == mobilised
+    prose = re.sub(r"\s+", " ", README)
+    assert (f"{means[2]}, {means[3]} and {means[4]} of it at 100 MPa, 1 GPa and 3 GPa"
+            in prose)
+    assert f"falling from {mobilised[0]} to {mobilised[-1]} of its limit" in prose
+    sweep = REPORT.split("### 3-D poured, LAMMPS (", 1)[1].split("\n### ", 1)[0]
+    young = dict(re.findall(r"^\| numerics \| YOUNG = ([\de+.]+) \| ([\d.]+) ± ", sweep,
+                            re.MULTILINE))
+    # Its softest two are the convergence sweep's: the same pile, seeds and engine.
+    assert [young["1e+06"], young["1e+07"]] == means[:2]
