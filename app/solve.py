@@ -479,7 +479,8 @@ def poured_words(mobilised: Sequence[Any]) -> str:
                   f"estimate, ")
     return words + (f"{over_li.min():.1f}-{over_li.max():.1f} times Li 2010's 3 mm line. "
                     f"That plateau is not a reference: stiffer grains put more of the pile "
-                    f"on the base (mobilised, they change nothing), so part of the poured "
-                    f"piles' screening is the simulated grains' softness; that eq. 19 lies "
+                    f"on the base, with no limit in reach (mobilised, they change nothing), "
+                    f"so most of the poured piles' screening is the simulated grains' "
+                    f"softness; that eq. 19 lies "
                     f"{over.min():.2f}-{over.max():.2f} times above them (fitted "
                     f"φ = {fit.params['phi']:.0f}°) is a coincidence of these grains.")
