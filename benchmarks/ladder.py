@@ -67,6 +67,7 @@ from pathlib import Path
 
 import convergence
 import numpy as np
+import poured_stiffness
 import sections
 
 from granpack import Column2D, MeanField3D, base_curve, demstore, lammps_engine, solve_ensemble
@@ -726,6 +727,7 @@ def markdown(results: dict) -> list[str]:
         onset = [x for s in poured for x in s["onsets"]]  # each run's
         mob = [x for s in poured for x in s["mobilisation"]]
         parts = convergence.bars()[LABELS_3D["poured"]]
+        (soft, base_soft, _), *_, (stiff, base_stiff, mob_stiff) = poured_stiffness.committed()
         lines += table3d(poured, [
             "### 3-D, the same cylinders as poured (no wall slid): not a reference",
             "",
@@ -733,9 +735,13 @@ def markdown(results: dict) -> list[str]:
             "friction takes without being slid, not its Coulomb limit, so this is not the "
             "state the model assumes; and the answer is not converged: stiffer grains put "
             f"more on the base (numerics {100 * parts['numerics']:.0f} %, the grains' "
-            f"stiffness; protocol {100 * parts['protocol']:.0f} %, below), so part of the "
-            "poured piles' screening is the simulated grains' softness. The piles are about "
-            "4 D deep, and their base "
+            f"stiffness from 1 to 30 MPa; protocol {100 * parts['protocol']:.0f} %, below), "
+            f"and the D/d = 7 pile's base load goes on rising: {base_soft:.3f} of its weight "
+            f"at {soft / 1e6:g} MPa, {base_stiff:.3f} at {stiff / 1e6:g} MPa, the wall's "
+            f"friction down to {mob_stiff:.3f} of its limit, with no limit in reach "
+            "(\"Poured 3-D piles against the grains' stiffness\" below), which no bar here "
+            "bounds: most of the poured piles' screening is the simulated grains' softness. "
+            "The piles are about 4 D deep, and their base "
             f"pressure stops growing from {min(onset):.1f}-{max(onset):.1f} D on: their "
             "saturation is measured (the mean of the fills within 5 % of the deepest, "
             "`fidelity.dem3d_plateau`), not extrapolated, and its bar takes in the "

@@ -23,6 +23,8 @@ import dataclasses
 import datetime
 import multiprocessing
 import platform
+import re
+from pathlib import Path
 
 import numpy as np
 import sections
@@ -79,6 +81,19 @@ def report(workers: int) -> str:
              "", "| Young's modulus | base / weight, each seed | mean | wall friction / "
              "its limit | runs |", "|--:|---|--:|--:|--:|", *rows, ""]
     return "\n".join(lines) + "\n"
+
+
+def committed(path: Path = sections.REPORT) -> list[tuple[float, float, float]]:
+    """The committed table of ``path``: (Young's modulus in Pa, base / weight, wall
+    friction over its limit), seed means, softest first. Raises LookupError without it
+    (run this benchmark with ``--write``)."""
+    text = sections.section(HEADING, path)
+    found = re.findall(r"^\| ([\d.]+) MPa \| [^|]+ \| ([\d.]+) ± [^|]+\| ([\d.]+) ± ",
+                       text or "", re.MULTILINE)
+    if not found:
+        raise LookupError(f"{path.name} has no table under {HEADING!r}: run "
+                          "benchmarks/poured_stiffness.py --write")
+    return [(float(e) * 1e6, float(b), float(m)) for e, b, m in found]
 
 
 def main() -> None:
