@@ -39,6 +39,10 @@ SHOWN = {"opacity": "1", "filter": "none", "pointer-events": "auto"}
 #: as nothing too) is dimmed instead.
 NARROW_DIMMED = (f"@media {NARROW} {{ :host(.{DIMMED_CLASS}) {FLEXBOX_INNER} > * > * {{ "
                  + " ".join(f"{k}: {v} !important;" for k, v in DIMMED.items()) + " } }")
+#: On a phone a lesson's tabs, which hold each step's view, come right after the force
+#: map, before the controls (``app.page.NARROW_ORDER``): there the step's plot was 1.8
+#: screens down, under every slider.
+STEP_VIEW_NEXT = f"@media {NARROW} {{ :host {{ order: 0 !important; }} }}"
 BAR_STYLE = {"background": "#eef5ec", "border": "2px solid #7db36f", "border-radius": "6px"}
 #: On a narrow screen (a phone) the page is one flex box of its parts: the bar is a row
 #: of it, as wide as the screen within its margins and as tall as its parts, each as
@@ -304,5 +308,6 @@ def hook_lesson(link: LessonLink, explorer: Explorer, header: pn.FlexBox, main: 
         return None
     bar = LessonBar(explorer, link.lesson, link.step, pictures, show_view, presenter)
     main.insert(0, bar.panel)
+    plots.stylesheets = [*plots.stylesheets, STEP_VIEW_NEXT]
     show_view(bar.step.view)
     return bar

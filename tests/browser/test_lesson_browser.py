@@ -231,14 +231,18 @@ DRAWN_OPACITY = """() => {
   return opacity;
 }"""
 #: On the page, px: the lesson bar's bottom, the lowest bottom of its words and choices,
-#: the force map's top, and how wide the page scrolls.
+#: the force map's top and bottom, the base-pressure plot's top (the step's view), the
+#: first control's top, and how wide the page scrolls.
 LESSON_BOXES = f"""() => {{ {FIND_DEEP}
   const box = (cls) => findDeep(document, (e) => e.classList && e.classList.contains(cls))
     .getBoundingClientRect();
-  const map = Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name('force-map')).el;
+  const plot = (name) => Bokeh.index.find_one(Bokeh.documents[0].get_model_by_name(name))
+    .el.getBoundingClientRect();
   return {{bar: box('lesson').bottom,
           parts: Math.max(box('lesson-words').bottom, box('lesson-choices').bottom),
-          map: map.getBoundingClientRect().top, width: document.documentElement.scrollWidth}};
+          map: plot('force-map').top, map_bottom: plot('force-map').bottom,
+          view: plot('base-curve').top, control: box('control-phi').top,
+          width: document.documentElement.scrollWidth}};
 }}"""
 
 
@@ -257,6 +261,9 @@ def test_on_a_phone_the_lesson_holds_its_words_above_a_picture_that_waits(browse
         assert boxes["width"] <= PHONE["width"]
         assert boxes["parts"] <= boxes["bar"] + 1  # the bar holds its words and choices
         assert boxes["map"] >= boxes["bar"]  # the picture starts under the bar
+        # The step's own view comes next, before the controls: under them it was 1.8
+        # screens down.
+        assert boxes["map_bottom"] <= boxes["view"] < boxes["control"]
         assert page.evaluate(DRAWN_OPACITY) < 0.5  # dimmed until the student predicts
         page.screenshot(path=str(tmp_path / "lesson-phone-asked.png"), full_page=True)
         step = LESSON.steps[1]
