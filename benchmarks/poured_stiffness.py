@@ -7,8 +7,8 @@ It prints, at each modulus, the base load over the weight at the deepest fill an
 wall's friction over its Coulomb limit (``Dem3DRun.mobilisation``), the seeds' mean with
 its standard error, and the time; ``--write`` puts the table in ``assets/fidelity.md``
 under its own heading. The time step follows the modulus (a fraction of the Rayleigh
-time), so a run costs about the square root of the modulus: 10 s at 1 MPa, 4-7 minutes
-at 1-3 GPa.
+time), so a run costs about the square root of the modulus: 10 s at 1 MPa, 4 and 8
+minutes at 1 and 3 GPa.
 
     nice -n 10 python benchmarks/poured_stiffness.py [--write] [--workers 2]
 
