@@ -52,18 +52,25 @@ NARROW_BAR = (f"@media {NARROW} {{ :host {{ width: calc(100% - 20px) !important;
               "flex: 0 0 auto !important; }} }}")
 
 
+#: The page's scripts' helpers: every element, into the shadow roots Bokeh draws in;
+#: the first of them of a class; whether the browser asks for reduced motion.
+PAGE_JS = """
+const allDeep = (root, out = []) => {
+  for (const el of root.querySelectorAll("*")) {
+    out.push(el);
+    if (el.shadowRoot) allDeep(el.shadowRoot, out);
+  }
+  return out;
+};
+const ofClass = (name) => allDeep(document).find(
+  (el) => el.classList && el.classList.contains(name)) || null;
+const still = window.matchMedia("(prefers-reduced-motion: reduce)").matches;
+"""
 #: Installed on the page once it is drawn: the Left and Right arrow keys press the
 #: lesson's Back and Next buttons (a click is what the room's server takes from a page),
 #: unless the focus is where arrows mean something else (a slider, a text field, a
 #: list, a tab) or a modifier is held.
-ARROW_KEYS = """
-const deep = (root, test) => {
-  for (const el of root.querySelectorAll("*")) {
-    if (test(el)) return el;
-    if (el.shadowRoot) { const found = deep(el.shadowRoot, test); if (found) return found; }
-  }
-  return null;
-};
+ARROW_KEYS = PAGE_JS + """
 const busy = () => {
   let el = document.activeElement;
   while (el && el.shadowRoot && el.shadowRoot.activeElement) el = el.shadowRoot.activeElement;
@@ -77,7 +84,7 @@ const press = (event) => {
   if (event.altKey || event.ctrlKey || event.metaKey || event.shiftKey || busy()) return;
   const name = {ArrowRight: "lesson-next", ArrowLeft: "lesson-back"}[event.key];
   if (!name) return;
-  const host = deep(document, (el) => el.classList && el.classList.contains(name));
+  const host = ofClass(name);
   const button = host && (host.shadowRoot || host).querySelector("button");
   if (!button) return;
   event.preventDefault();
@@ -98,23 +105,10 @@ ANSWER_MIN_PX = 24
 #: presenter mode, a phone), scroll down until the pictures' plots end on screen, but
 #: never past the answer's first line. Two frames after the answer came, so that its
 #: lines have pushed the pictures down; after 10 s without it, nothing.
-SHOW_PICTURES = f'const SAID = "{SAID_CLASS}";' + """
-const still = window.matchMedia("(prefers-reduced-motion: reduce)").matches;
-const everything = () => {
-  const all = [];
-  const walk = (root) => {
-    for (const el of root.querySelectorAll("*")) {
-      all.push(el);
-      if (el.shadowRoot) walk(el.shadowRoot);
-    }
-  };
-  walk(document);
-  return all;
-};
+SHOW_PICTURES = PAGE_JS + f'const SAID = "{SAID_CLASS}";' + """
 const place = () => {
-  const all = everything();
-  const answer = all.find((el) => el.classList && el.classList.contains("lesson-answer"));
-  const bottoms = all.filter((el) => el.tagName === "CANVAS")
+  const answer = ofClass("lesson-answer");
+  const bottoms = allDeep(document).filter((el) => el.tagName === "CANVAS")
     .map((c) => c.getBoundingClientRect()).filter((r) => r.width > 0 && r.height > 0)
     .map((r) => r.bottom);
   if (!answer || !bottoms.length) return;
@@ -124,19 +118,15 @@ const place = () => {
 };
 const start = Date.now();
 const wait = () => {
-  const said = everything().some((el) => el.classList && el.classList.contains(SAID));
-  if (said) requestAnimationFrame(() => requestAnimationFrame(place));
+  if (ofClass(SAID)) requestAnimationFrame(() => requestAnimationFrame(place));
   else if (Date.now() - start < 10000) setTimeout(wait, 50);
 };
 wait();
 """
 #: Run in the browser when "Back" or "Next" is pressed (by a click or an arrow key): a
 #: page scrolled down to a step's pictures goes back to the top, to the next question.
-TO_QUESTION = """
-if (window.scrollY > 0) {
-  const still = window.matchMedia("(prefers-reduced-motion: reduce)").matches;
-  window.scrollTo({top: 0, behavior: still ? "auto" : "smooth"});
-}
+TO_QUESTION = PAGE_JS + """
+if (window.scrollY > 0) window.scrollTo({top: 0, behavior: still ? "auto" : "smooth"});
 """
 
 
