@@ -236,8 +236,9 @@ def test_a_real_silo_in_kpa():
     floor = silo.janssen_en[-1]
     assert quoted(step.text) == [step.settings["silo_D"], step.settings["silo_height"],
                                  kpa(weight)]
-    assert quoted(step.reveal)[0] == kpa(floor)
-    assert abs(1 - floor / weight - 0.75) < 0.05  # the walls carry three quarters
+    assert quoted(step.reveal) == [kpa(floor), 1991, 4, kpa(silo.frictionless[-1])]
+    assert kpa(silo.frictionless[-1]) == kpa(weight)  # the plot's line is the text's 180
+    assert abs(floor / weight - 0.25) < 0.05  # a quarter: the walls carry the rest
     assert step.answer == "about 45 kPa" and abs(kpa(floor) - 45) < 5
     assert step.settings["solid"] == "wheat"
 

@@ -71,4 +71,4 @@ steps:
     question: "What does the floor carry?"
     choices: ["about 180 kPa", "about 45 kPa", "more than 180 kPa"]
     answer: "about 45 kPa"
-    reveal: "About 43 kPa by the standard for silos (EN 1991-4): the walls carry three quarters of the wheat's weight."
+    reveal: "About 43 kPa by the standard for silos (EN 1991-4), a quarter of the straight line's 180 kPa with no wall friction: the walls carry the rest."
