@@ -111,14 +111,16 @@ def distribution(solution: Solution) -> str:
 
 
 def silo(solution: Solution) -> str:
-    """The silo's floor pressure by EN 1991-4, with the other two as comparisons."""
+    """The silo's floor pressure by EN 1991-4, with the other two as comparisons, and
+    what the floor would carry with no wall friction."""
     s = solution.silo
     if s is None or not len(s.depth):
         return "The silo is computed when its tab is opened."
     depth = float(s.depth[-1])
     return (f"At {depth:.3g} m the floor pressure is {_kpa(float(s.janssen_en[-1]))} by "
             f"EN 1991-4 (Janssen with the standard's K), {_kpa(float(s.janssen_jaky[-1]))} "
-            f"with Jaky's K and {_kpa(float(s.model[-1]))} by the model.")
+            f"with Jaky's K and {_kpa(float(s.model[-1]))} by the model, against "
+            f"{_kpa(float(s.frictionless[-1]))} with no wall friction.")
 
 
 #: The sentence of each view, by its key.

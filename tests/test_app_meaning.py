@@ -235,6 +235,9 @@ def test_the_silo_is_computed_only_while_shown_and_matches_en_1991_4_by_hand():
     # Beside them the floor with no wall friction: all 20 m of wheat, the lesson's 180 kPa.
     assert e.views.silo.source.data["none"][-1] == pytest.approx(gamma * z * 1e-3, rel=3e-3)
     assert "no_wall_friction_Pa" in e.views.silo.csv().splitlines()[-len(silo.depth) - 1]
+    said = e.views.status.sentence_of("silo").text  # what a screen reader hears
+    assert f"{silo.janssen_en[-1] / 1e3:.3g} kPa by EN 1991-4" in said
+    assert f"{silo.frictionless[-1] / 1e3:.3g} kPa with no wall friction" in said
     assert e.request("wall", "D3") and e.solution.silo.inputs["mu_w"] == 0.57
     e.show_silo(False)
     assert e.solution.silo is None
