@@ -3,10 +3,11 @@
 Glass beads of 3 mm (r_a = 1.5 mm, radius spread 0.05) poured into cylinders of
 D / d = 7, 10, 13 and 17 (D = 21 to 51 mm), with the paper's friction (phi = eps = 15
 degrees), on LAMMPS (``granpack.dem3d``). Each run measures its base load at
-``FILLS`` fills and Janssen's exponential is fitted to them
-(``granpack.fidelity.dem3d_saturation``). The mobilised runs are about 0.7 to 1.5 D deep,
-short of saturation itself; the poured ones about 4 D, because a poured pile's wall
-carries load only once it is deep (``benchmarks/poured3d.py``).
+``FILLS`` fills. The mobilised runs are about 0.7 to 1.5 D deep, short of saturation
+itself, and Janssen's exponential is fitted to them (``granpack.fidelity.dem3d_saturation``);
+the poured ones about 4 D, because a poured pile's wall carries load only once it is
+deep (``benchmarks/poured3d.py``), and their saturation is the plateau they reach
+(``granpack.fidelity.dem3d_plateau``).
 The mobilised runs come first, then the poured ones, then more seeds, in the order of
 :data:`PLAN`; each file is written as soon as its run ends, so a run stopped early keeps
 the runs already made. Each run carries the engine's signature
