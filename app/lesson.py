@@ -13,6 +13,7 @@ and the field: a lesson that loads opens on every step. This module knows no wid
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -73,6 +74,19 @@ class Lesson:
 def lesson_names(folder: Path = LESSONS_DIR) -> tuple[str, ...]:
     """The keys of the lessons in ``folder``, sorted: each ``<key>.yml``."""
     return tuple(sorted(p.stem for p in folder.glob("*.yml")))
+
+
+def lesson_titles(folder: Path = LESSONS_DIR) -> dict[str, str]:
+    """Each lesson's title by its key, for the page's links to them. A file is read
+    again only once it has changed: a page is built for every tab that opens, and a
+    lesson takes about 10 ms to read and check."""
+    return {key: _title(folder / f"{key}.yml", (folder / f"{key}.yml").stat().st_mtime_ns)
+            for key in lesson_names(folder)}
+
+
+@functools.lru_cache(maxsize=64)
+def _title(path: Path, mtime_ns: int) -> str:
+    return load_lesson(path.stem, path.parent).title
 
 
 def load_lesson(key: str, folder: Path = LESSONS_DIR) -> Lesson:

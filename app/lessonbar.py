@@ -7,7 +7,8 @@ in sight. "Back" and "Next" (and the Left and Right arrow keys, unless a slider,
 field or a tab has the focus) step through; the address bar holds
 ``?lesson=<key>&step=<n>``, then only the values a student moved off the step's scene,
 so each step has its own link. The presenter toggle (``app/presenter.py``) sits in the
-page's header.
+page's header, beside the door to the lessons: a link to each lesson from the explorer,
+and out of a lesson a link to the explorer at the scene on screen.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import html
 from collections.abc import Callable
 from typing import Any
+from urllib.parse import urlencode
 
 import panel as pn
 from bokeh.models import CustomJS
@@ -23,7 +25,7 @@ from . import serving
 from .a11y import DIMMED_CLASS
 from .bokeh_css import FLEXBOX_INNER, LESSON_BUTTON
 from .explorer import Explorer
-from .lesson import Lesson, Step
+from .lesson import Lesson, Step, lesson_titles
 from .links import LessonLink
 from .presenter import Presenter, figures_of
 from .views.base import NARROW, NARROW_GROW
@@ -273,12 +275,63 @@ class LessonBar:
         self.explorer.readdress()
 
 
+#: The look of the door to the lessons (or out of one): a link, drawn as the header's
+#: buttons are, its blue 6:1 on white.
+DOOR_STYLE = ("display:inline-block;font-size:16px;font-weight:600;color:#0b5cad;"
+              "border:1px solid #0b5cad;border-radius:4px;padding:4px 10px;"
+              "text-decoration:none;white-space:nowrap")
+DOOR_CLASS = "lesson-door"
+
+
+def _doors_html(doors: dict[str, tuple[str, str]]) -> str:
+    """Links, each its words by its name (read out and shown on hover) and its query."""
+    return " ".join(f"<a class='{DOOR_CLASS}' href='?{html.escape(query)}' "
+                    f"aria-label='{html.escape(name)}' title='{html.escape(name)}' "
+                    f"style='{DOOR_STYLE}'>{html.escape(words)}</a>"
+                    for words, (name, query) in doors.items())
+
+
+def lesson_door(explorer: Explorer, presenter: Presenter,
+                lesson: Lesson | None) -> pn.pane.HTML | None:
+    """The header's link to each lesson (None if there is none), or, in ``lesson``, its
+    link out: to the explorer at the scene on screen, every value written out, since
+    the lesson's address holds only those moved off its step. Either keeps presenter
+    mode. One lesson's link says "Lesson" (the first screen holds few words), its title
+    read out and shown on hover; several say their titles."""
+    def doors() -> dict[str, tuple[str, str]]:
+        lead = {"presenter": "1"} if presenter.on else {}
+        if lesson is not None:
+            return {"Leave the lesson": ("Leave the lesson, keep this scene",
+                                         explorer.whole_query(lead))}
+        titles = lesson_titles()
+        return {"Lesson" if len(titles) == 1 else f"Lesson: {title}":
+                (f"Lesson: {title}", urlencode({"lesson": key, **lead}))
+                for key, title in titles.items()}
+
+    if not doors():
+        return None
+    pane = pn.pane.HTML(_doors_html(doors()), margin=(6, 10), css_classes=["lesson-doors"])
+
+    def follow(*_: Any) -> None:
+        words = _doors_html(doors())
+        if pane.object != words:
+            pane.object = words
+
+    presenter.state.param.watch(follow, "on")
+    if lesson is not None:  # the link out follows the scene and the settings
+        explorer.param.watch(follow, "drawn")
+        settings = explorer.settings
+        settings.param.watch(follow, [n for n in settings.param if n != "name"])
+    return pane
+
+
 def hook_lesson(link: LessonLink, explorer: Explorer, header: pn.FlexBox, main: pn.Column,
                 pictures: pn.viewable.Viewable, plots: pn.Tabs,
                 keys: list[str]) -> LessonBar | None:
-    """Put the presenter toggle in the ``header`` and, for a lesson's link, its bar on top
-    of ``main`` at the link's step; ``plots`` are the tabs of the views ``keys``. Returns
-    the bar (None without a lesson)."""
+    """Put the door to the lessons (or out of the link's) and the presenter toggle in the
+    ``header`` and, for a lesson's link, its bar on top of ``main`` at the link's step;
+    ``plots`` are the tabs of the views ``keys``. Returns the bar (None without a
+    lesson)."""
     presenter = Presenter(lambda: figures_of(explorer.views.shown.values()), link.presenter)
 
     def restyle(*_: Any) -> None:  # views built later (a tab first opened) get the mode
@@ -287,6 +340,9 @@ def hook_lesson(link: LessonLink, explorer: Explorer, header: pn.FlexBox, main: 
 
     explorer.param.watch(restyle, "drawn")
     plots.param.watch(restyle, "active")
+    door = lesson_door(explorer, presenter, link.lesson)
+    if door is not None:  # beside the presenter's toggle: "Fig." stays with its buttons
+        header.append(door)
     header.append(presenter.toggle)
 
     def show_view(key: str) -> None:

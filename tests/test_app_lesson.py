@@ -7,8 +7,10 @@ granpack, through the explorer's own solve, for the step's scene: a lesson that 
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
+from urllib.parse import parse_qs, urlparse
 
 import numpy as np
 import pytest
@@ -19,6 +21,7 @@ from app.lesson import (
     LESSONS_DIR,
     LessonError,
     lesson_names,
+    lesson_titles,
     load_lesson,
     parse_lesson,
     tab_views,
@@ -155,6 +158,70 @@ def test_an_unknown_lesson_opens_the_explorer_and_says_so():
     assert not lesson_link({}).presenter
     assert "presenter is not 1 or 0" in lesson_link({"presenter": "maybe"}).note
 
+
+
+def test_a_lessons_title_is_read_again_once_its_file_changed(tmp_path: Path):
+    shipped = (LESSONS_DIR / "silo-effect.yml").read_text(encoding="utf-8")
+    path = tmp_path / "mine.yml"
+    path.write_text(shipped, encoding="utf-8")
+    assert lesson_titles(tmp_path) == {"mine": LESSON.title}
+    path.write_text(shipped.replace("title: The silo effect", "title: Friction at the walls"),
+                    encoding="utf-8")
+    stat = path.stat()
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 1_000_000_000))
+    assert lesson_titles(tmp_path) == {"mine": "Friction at the walls"}
+
+
+def door_of(page) -> tuple[str, str, dict[str, str]]:
+    """The words, the name and the query of the page's one door to a lesson (or out of
+    one)."""
+    doors = [item for item in page[0] if "lesson-doors" in (item.css_classes or ())]
+    assert len(doors) == 1
+    found = re.findall(r"href='\?([^']*)' aria-label='([^']*)'[^>]*>([^<]*)</a>",
+                       doors[0].object)
+    assert len(found) == 1
+    query, name, words = found[0]
+    assert name.startswith(words)  # what is read out begins with what is shown
+    return words, name, {k: v[0] for k, v in
+                         parse_qs(urlparse("?" + query.replace("&amp;", "&")).query).items()}
+
+
+def press_presenter(page) -> None:
+    toggle = next(item for item in page[0] if "presenter-toggle" in (item.css_classes or ()))
+    toggle.clicks += 1
+
+
+def test_the_explorer_opens_each_lesson_and_keeps_presenter_mode():
+    from app.page import make_page
+
+    page = make_page({}, lazy=True)
+    assert door_of(page) == ("Lesson", f"Lesson: {LESSON.title}", {"lesson": "silo-effect"})
+    press_presenter(page)
+    assert door_of(page)[2] == {"lesson": "silo-effect", "presenter": "1"}
+    page.explorer.release()
+
+
+def test_out_of_a_lesson_the_explorer_opens_at_the_scene_on_screen():
+    """The lesson's address holds only what was moved off its step's scene; the link out
+    writes every value, so the explorer it opens draws the same scene with the same
+    settings, and presenter mode stays on."""
+    from app.page import make_page
+
+    page = make_page({"lesson": "silo-effect", "step": "3"}, lazy=True)
+    explorer = page.explorer
+    explorer.scene.phi = 21.0
+    explorer.settings.ensemble = True
+    press_presenter(page)
+    words, _, query = door_of(page)
+    assert words == "Leave the lesson"
+    assert "lesson" not in query and "step" not in query and query["presenter"] == "1"
+    out = make_page(query, lazy=True)
+    assert out.lesson is None and out.explorer.message == ""
+    assert out.explorer.scene.values() == {**LESSON.steps[2].scene, "phi": 21.0}
+    assert out.explorer.settings.values() == explorer.settings.values()
+    assert door_of(out)[2] == {"lesson": "silo-effect", "presenter": "1"}
+    for shown in (page, out):
+        shown.explorer.release()
 
 
 @pytest.mark.parametrize("order", ["forward", "back", "jumps"])

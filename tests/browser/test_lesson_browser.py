@@ -15,6 +15,7 @@ from playwright.sync_api import Page, expect
 
 from app.lesson import load_lesson
 from app.presenter import AXIS_LABEL_PX, TICK_PX
+from tests.browser.conftest import DRAWN
 from tests.browser.test_a11y_browser import serious
 from tests.harness import ALL_DEEP, FIND_DEEP, WAIT_MS
 
@@ -163,6 +164,34 @@ def test_the_answer_brings_its_picture_onto_a_projectors_screen(projector, tmp_p
     page.get_by_role("button", name="Back", exact=True).click()
     at_step(page, COUNT - 1)
     page.wait_for_function("() => window.scrollY === 0", timeout=WAIT_MS)
+
+
+@pytest.mark.browser
+def test_the_explorer_opens_the_lesson_and_the_lesson_leaves_at_its_scene(projector, tmp_path):
+    """The header's link opens the lesson, from the keyboard; its link out opens the
+    explorer at the step's scene with the value a student moved, every value written
+    out in the address bar."""
+    page = projector()
+    door = page.get_by_role("link", name=f"Lesson: {LESSON.title}", exact=True)
+    expect(door).to_have_text("Lesson")
+    door.focus()
+    page.keyboard.press("Enter")
+    page.wait_for_url("**/app?lesson=silo-effect*", timeout=WAIT_MS)
+    page.wait_for_function(DRAWN, timeout=WAIT_MS)
+    at_step(page, 1)
+    page.locator(".control-phi .noUi-handle").focus()
+    page.keyboard.press("ArrowRight")
+    page.wait_for_function("() => location.search.includes('phi=0.5')")
+    page.get_by_role("link", name="Leave the lesson, keep this scene", exact=True).click()
+    page.wait_for_url(lambda url: "lesson=" not in url and "phi=0.5" in url, timeout=WAIT_MS)
+    page.wait_for_function(DRAWN, timeout=WAIT_MS)
+    expect(page.locator(".lesson")).to_have_count(0)
+    step = LESSON.steps[0].scene
+    page.wait_for_function(f"() => {STATUS}.redraw[0] >= 1")
+    assert [typed(page, "phi"), typed(page, "m"), typed(page, "layers")] == [
+        "0.5", str(step["m"]), str(step["layers"])]
+    expect(page.get_by_role("link", name=f"Lesson: {LESSON.title}", exact=True)).to_be_visible()
+    page.screenshot(path=str(tmp_path / "left-the-lesson.png"))
 
 
 @pytest.mark.browser
