@@ -14,6 +14,7 @@ and the field: a lesson that loads opens on every step. This module knows no wid
 from __future__ import annotations
 
 import functools
+import logging
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +26,7 @@ from .scene import Scene, SessionSettings
 from .solve import refusal
 from .views import registered
 
+log = logging.getLogger("granpack.serving.lessons")  # through serving's handler
 LESSONS_DIR = Path(__file__).with_name("lessons")
 #: Words at most in each text of a step: PhET's "very little text on screen".
 MAX_WORDS = {"title": 6, "text": 30, "question": 16, "reveal": 35}
@@ -77,16 +79,22 @@ def lesson_names(folder: Path = LESSONS_DIR) -> tuple[str, ...]:
 
 
 def lesson_titles(folder: Path = LESSONS_DIR) -> dict[str, str]:
-    """Each lesson's title by its key, for the page's links to them. A file is read
-    again only once it has changed: a page is built for every tab that opens, and a
-    lesson takes about 10 ms to read and check."""
-    return {key: _title(folder / f"{key}.yml", (folder / f"{key}.yml").stat().st_mtime_ns)
-            for key in lesson_names(folder)}
+    """Each lesson's title by its key, for the page's links to them; a lesson refused
+    on load is left out (and logged: its own link, ``?lesson=<key>``, says why). A file
+    is read again only once it has changed: a page is built for every tab that opens,
+    and a lesson takes about 10 ms to read and check."""
+    titles = {key: _title(folder / f"{key}.yml", (folder / f"{key}.yml").stat().st_mtime_ns)
+              for key in lesson_names(folder)}
+    return {key: title for key, title in titles.items() if title is not None}
 
 
 @functools.lru_cache(maxsize=64)
-def _title(path: Path, mtime_ns: int) -> str:
-    return load_lesson(path.stem, path.parent).title
+def _title(path: Path, mtime_ns: int) -> str | None:
+    try:
+        return load_lesson(path.stem, path.parent).title
+    except LessonError as exc:  # once a version of the file
+        log.warning("lesson refused: %s", exc)
+        return None
 
 
 def load_lesson(key: str, folder: Path = LESSONS_DIR) -> Lesson:

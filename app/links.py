@@ -14,11 +14,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import param
 
-from .lesson import Lesson, lesson_names, load_lesson
+from .lesson import LESSONS_DIR, Lesson, LessonError, lesson_names, load_lesson
 from .scene import Refusal, Scene, fmt, link_text
 
 
@@ -137,11 +138,13 @@ class LessonLink:
     note: str
 
 
-def lesson_link(query: Mapping[str, str]) -> LessonLink:
+def lesson_link(query: Mapping[str, str], folder: Path = LESSONS_DIR) -> LessonLink:
     """Read ``lesson``, ``step`` and ``presenter`` from a link's query.
 
-    An unknown lesson opens the explorer without one, a step out of range the nearest
-    step, both with a note that never repeats the link's text. The query returned is the
+    An unknown lesson of ``folder`` opens the explorer without one, as does one whose
+    file is refused (the note says what is wrong in it, naming the file, the step and
+    the field), a step out of range the nearest step, each with a note that never
+    repeats the link's text. The query returned is the
     step's scene and settings with the link's own values over them, so that
     ``?lesson=silo-effect&step=3`` alone opens step 3 as the lesson wrote it.
     """
@@ -159,10 +162,14 @@ def lesson_link(query: Mapping[str, str]) -> LessonLink:
             key = link_text(query["lesson"]).strip()
         except ValueError:
             key = ""
-        if key in lesson_names():
-            lesson = load_lesson(key)
+        if key in lesson_names(folder):
+            try:
+                lesson = load_lesson(key, folder)
+            except LessonError as exc:  # the teacher's file, named with what is wrong
+                notes.append(f"the lesson was refused ({exc}); this is the explorer "
+                             "without a lesson")
         else:
-            notes.append(f"the link's lesson is not one of {', '.join(lesson_names())}; "
+            notes.append(f"the link's lesson is not one of {', '.join(lesson_names(folder))}; "
                          "this is the explorer without a lesson")
     step = 0
     if lesson is not None:

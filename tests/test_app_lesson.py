@@ -172,6 +172,21 @@ def test_a_lessons_title_is_read_again_once_its_file_changed(tmp_path: Path):
     assert lesson_titles(tmp_path) == {"mine": "Friction at the walls"}
 
 
+def test_a_refused_lesson_is_left_out_of_the_header_and_its_link_says_why(tmp_path: Path):
+    """A teacher's file with a mistake never takes the explorer down: the header leaves
+    it out, and its own link opens the explorer with what is wrong in it."""
+    shipped = (LESSONS_DIR / "silo-effect.yml").read_text(encoding="utf-8")
+    (tmp_path / "good.yml").write_text(shipped, encoding="utf-8")
+    (tmp_path / "mine.yml").write_text(shipped.replace("view: basecurve", "view: nowhere", 1),
+                                       encoding="utf-8")
+    assert lesson_titles(tmp_path) == {"good": LESSON.title}
+    link = lesson_link({"lesson": "mine", "step": "2"}, tmp_path)
+    assert link.lesson is None and link.step == 0
+    assert "the lesson was refused (mine.yml, step 1 (Water in a tube), field view" in link.note
+    assert "this is the explorer without a lesson" in link.note
+    assert lesson_link({"lesson": "good"}, tmp_path).lesson.title == LESSON.title
+
+
 def door_of(page) -> tuple[str, str, dict[str, str]]:
     """The words, the name and the query of the page's one door to a lesson (or out of
     one)."""
