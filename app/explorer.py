@@ -228,19 +228,11 @@ class Explorer(param.Parameterized):
 
     def query(self) -> str:
         """The picture on screen as a URL query: the scene and every setting, so that a
-        link opens the same picture (the settings of views added later come along); in a
-        lesson, after its lead, only the values off the step's scene."""
+        link opens the same picture (the settings of views added later come along)."""
+        values = {**Scene.query_of(self.good), **Scene.query_of(self.settings.values())}
         base = self.address_base
-        return urlencode({**self.address_lead, **{
-            k: v for k, v in self._values().items() if base.get(k) != v}})
-
-    def whole_query(self, lead: dict[str, str] | None = None) -> str:
-        """The picture on screen as a URL query after ``lead``, every value written out:
-        the explorer's own link to it, out of a lesson."""
-        return urlencode({**(lead or {}), **self._values()})
-
-    def _values(self) -> dict[str, str]:
-        return {**Scene.query_of(self.good), **Scene.query_of(self.settings.values())}
+        return urlencode({**self.address_lead,
+                          **{k: v for k, v in values.items() if base.get(k) != v}})
 
     def readdress(self) -> None:
         """Send the address bar the query again, once its lead or base has changed."""

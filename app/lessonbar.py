@@ -7,8 +7,7 @@ in sight. "Back" and "Next" (and the Left and Right arrow keys, unless a slider,
 field or a tab has the focus) step through; the address bar holds
 ``?lesson=<key>&step=<n>``, then only the values a student moved off the step's scene,
 so each step has its own link. The presenter toggle (``app/presenter.py``) sits in the
-page's header, beside the door to the lessons: a link to each lesson from the explorer,
-and out of a lesson a link to the explorer at the scene on screen.
+page's header, beside the door into each lesson and out of it (:class:`LessonPlace`).
 """
 
 from __future__ import annotations
@@ -16,16 +15,15 @@ from __future__ import annotations
 import html
 from collections.abc import Callable
 from typing import Any
-from urllib.parse import urlencode
 
 import panel as pn
 from bokeh.models import CustomJS
 
 from . import serving
 from .a11y import DIMMED_CLASS
-from .bokeh_css import FLEXBOX_INNER, LESSON_BUTTON
+from .bokeh_css import FLEXBOX_INNER, LESSON_BUTTON, PROJECTOR_CSS
 from .explorer import Explorer
-from .lesson import Lesson, Step, lesson_titles
+from .lesson import Lesson, LessonError, Step, lesson_titles, load_lesson
 from .links import LessonLink
 from .presenter import Presenter, figures_of
 from .views.base import NARROW, NARROW_GROW
@@ -174,7 +172,6 @@ class LessonBar:
         self.show.js_on_click(code=SHOW_PICTURES)
         for button in (self.back, self.next):
             button.js_on_click(code=TO_QUESTION)
-        presenter.state.param.watch(lambda e: self._address(), "on")
         self.panel = pn.Column(
             pn.FlexBox(self.heading, self.back, self.next, flex_wrap="wrap",
                        align_items="center", sizing_mode="stretch_width",
@@ -196,7 +193,12 @@ class LessonBar:
         with pn.io.hold():
             self.index = index
             self._show_step()
-            step, settings = self.step, self.explorer.settings
+            self.apply()
+
+    def apply(self) -> None:
+        """Set the step's scene and settings, and show its view."""
+        step, settings = self.step, self.explorer.settings
+        with pn.io.hold():
             # What the step switches off goes off before its scene: the last step's DEM
             # (or ensemble) is never started on this step's column, nor refused on it.
             settings.param.update(**{k: v for k, v in step.settings.items()
@@ -204,6 +206,12 @@ class LessonBar:
             self.explorer.scene.param.update(**step.scene)
             settings.param.update(**step.settings)
             self.show_view(step.view)
+
+    def close(self) -> None:
+        """Show the pictures, and take the bar's dimming off them (the browser keeps a
+        style it was sent until another value comes: they are set shown, not unset)."""
+        self._dim(False)
+        self.pictures.stylesheets = [c for c in self.pictures.stylesheets if c != NARROW_DIMMED]
 
     def choose(self, choice: str) -> None:
         """The student's prediction: one of the step's choices."""
@@ -262,9 +270,9 @@ class LessonBar:
         self.back.disabled = self.index == 0
         self.next.disabled = self.index == n - 1
         self._dim(True)
-        self._address()
+        self.address()
 
-    def _address(self) -> None:
+    def address(self) -> None:
         """The address bar: the lesson and step, presenter mode, and only the values
         moved off the step's scene."""
         lead = {"lesson": self.lesson.key, "step": str(self.index + 1)}
@@ -275,88 +283,116 @@ class LessonBar:
         self.explorer.readdress()
 
 
-#: The look of the door to the lessons (or out of one): a link, drawn as the header's
-#: buttons are, its blue 6:1 on white.
-DOOR_STYLE = ("display:inline-block;font-size:16px;font-weight:600;color:#0b5cad;"
-              "border:1px solid #0b5cad;border-radius:4px;padding:4px 10px;"
-              "text-decoration:none;white-space:nowrap")
+#: The class of the header's door into a lesson and out of it (an outlined button,
+#: beside the figures' filled ones).
 DOOR_CLASS = "lesson-door"
 
 
-def _doors_html(doors: dict[str, tuple[str, str]]) -> str:
-    """Links, each its words by its name (read out and shown on hover) and its query."""
-    return " ".join(f"<a class='{DOOR_CLASS}' href='?{html.escape(query)}' "
-                    f"aria-label='{html.escape(name)}' title='{html.escape(name)}' "
-                    f"style='{DOOR_STYLE}'>{html.escape(words)}</a>"
-                    for words, (name, query) in doors.items())
+class LessonPlace:
+    """A page's lesson: the header's door into each lesson and out of it, and the bar on
+    top of ``main`` while a lesson is on. Both happen on the page, with no new session
+    (a room counts each page an address opens). ``plots`` are the tabs of the views
+    ``keys``; ``link`` is what the page's link asked for.
 
+    One lesson's door says "Lesson" (the first screen holds few words; its bar gives
+    its title); several doors say their titles. In a lesson the door reads "Leave the
+    lesson": the explorer goes on at the scene on screen, and its address writes every
+    value out (a lesson's address holds only those moved off its step).
+    """
 
-def lesson_door(explorer: Explorer, presenter: Presenter,
-                lesson: Lesson | None) -> pn.pane.HTML | None:
-    """The header's link to each lesson (None if there is none), or, in ``lesson``, its
-    link out: to the explorer at the scene on screen, every value written out, since
-    the lesson's address holds only those moved off its step. Either keeps presenter
-    mode. One lesson's link says "Lesson" (the first screen holds few words), its title
-    read out and shown on hover; several say their titles."""
-    def doors() -> dict[str, tuple[str, str]]:
-        lead = {"presenter": "1"} if presenter.on else {}
-        if lesson is not None:
-            return {"Leave the lesson": ("Leave the lesson, keep this scene",
-                                         explorer.whole_query(lead))}
-        titles = lesson_titles()
-        return {"Lesson" if len(titles) == 1 else f"Lesson: {title}":
-                (f"Lesson: {title}", urlencode({"lesson": key, **lead}))
-                for key, title in titles.items()}
+    def __init__(self, link: LessonLink, explorer: Explorer, header: pn.FlexBox,
+                 main: pn.Column, pictures: pn.viewable.Viewable, plots: pn.Tabs,
+                 keys: list[str]) -> None:
+        self.explorer, self.main, self.pictures = explorer, main, pictures
+        self.plots, self.keys = plots, keys
+        self.presenter = presenter = Presenter(
+            lambda: figures_of(explorer.views.shown.values()), link.presenter)
+        self.bar: LessonBar | None = None
 
-    if not doors():
-        return None
-    pane = pn.pane.HTML(_doors_html(doors()), margin=(6, 10), css_classes=["lesson-doors"])
+        def restyle(*_: Any) -> None:  # views built later (a tab first opened) get the mode
+            if presenter.on:
+                presenter.apply()
 
-    def follow(*_: Any) -> None:
-        words = _doors_html(doors())
-        if pane.object != words:
-            pane.object = words
+        explorer.param.watch(restyle, "drawn")
+        plots.param.watch(restyle, "active")
+        self._titles = lesson_titles()
+        if link.lesson is not None:
+            self._titles[link.lesson.key] = link.lesson.title
+        self.doors: dict[str, pn.widgets.Button] = {}
+        for key in self._titles:
+            door = pn.widgets.Button(color="primary", variant="outline",
+                                     margin=(3, 6), css_classes=[DOOR_CLASS],
+                                     stylesheets=[PROJECTOR_CSS])
+            door.on_click(lambda e, key=key: self.toggle(key))
+            # Entering, the arrow keys start to step the lesson, and the page goes up to it.
+            door.js_on_click(code=ARROW_KEYS + TO_QUESTION.removeprefix(PAGE_JS))
+            self.doors[key] = door
+        # Beside the presenter's toggle: "Fig." stays with its buttons.
+        header.extend([*self.doors.values(), presenter.toggle])
+        presenter.state.param.watch(lambda e: self._address(), "on")
+        if link.lesson is None:
+            self._doors(None)
+            self._address()
+        else:  # the link's scene is the step's with the link's own values over it
+            self.enter(link.lesson, link.step, apply=False)
 
-    presenter.state.param.watch(follow, "on")
-    if lesson is not None:  # the link out follows the scene and the settings
-        explorer.param.watch(follow, "drawn")
-        settings = explorer.settings
-        settings.param.watch(follow, [n for n in settings.param if n != "name"])
-    return pane
+    def toggle(self, key: str) -> None:
+        """Open lesson ``key`` at its first step, or leave the lesson on."""
+        if self.bar is not None:
+            self.leave()
+            return
+        try:  # read again: the teacher may have changed it since the page was made
+            lesson = load_lesson(key)
+        except LessonError as exc:
+            self.explorer.message = f"The lesson was refused ({exc})."
+            return
+        self.enter(lesson)
 
+    def enter(self, lesson: Lesson, step: int = 0, apply: bool = True) -> None:
+        """Put ``lesson``'s bar on top of the pictures at ``step`` (0-based); with
+        ``apply``, set the step's scene."""
+        with pn.io.hold():
+            self.bar = bar = LessonBar(self.explorer, lesson, step, self.pictures,
+                                       self._show_view, self.presenter)
+            self.main.insert(0, bar.panel)
+            self.plots.stylesheets = [*self.plots.stylesheets, STEP_VIEW_NEXT]
+            if apply:
+                bar.apply()
+            else:
+                self._show_view(bar.step.view)
+            self._doors(lesson.key)
 
-def hook_lesson(link: LessonLink, explorer: Explorer, header: pn.FlexBox, main: pn.Column,
-                pictures: pn.viewable.Viewable, plots: pn.Tabs,
-                keys: list[str]) -> LessonBar | None:
-    """Put the door to the lessons (or out of the link's) and the presenter toggle in the
-    ``header`` and, for a lesson's link, its bar on top of ``main`` at the link's step;
-    ``plots`` are the tabs of the views ``keys``. Returns the bar (None without a
-    lesson)."""
-    presenter = Presenter(lambda: figures_of(explorer.views.shown.values()), link.presenter)
+    def leave(self) -> None:
+        """Take the bar away; the explorer goes on at the scene on screen."""
+        bar, self.bar = self.bar, None
+        if bar is None:
+            return
+        with pn.io.hold():
+            self.main.remove(bar.panel)
+            bar.close()
+            self.plots.stylesheets = [c for c in self.plots.stylesheets
+                                      if c != STEP_VIEW_NEXT]
+            self.explorer.address_base = {}
+            self._address()
+            self._doors(None)
 
-    def restyle(*_: Any) -> None:  # views built later (a tab first opened) get the mode
-        if presenter.on:
-            presenter.apply()
+    def _doors(self, on: str | None) -> None:
+        """Out of a lesson each door names its lesson; in lesson ``on`` its door reads
+        "Leave the lesson", and the others hide."""
+        for key, door in self.doors.items():
+            door.visible = on is None or key == on
+            if key == on:
+                door.label = "Leave the lesson"
+            else:
+                door.label = ("Lesson" if len(self.doors) == 1
+                              else f"Lesson: {self._titles[key]}")
 
-    explorer.param.watch(restyle, "drawn")
-    plots.param.watch(restyle, "active")
-    door = lesson_door(explorer, presenter, link.lesson)
-    if door is not None:  # beside the presenter's toggle: "Fig." stays with its buttons
-        header.append(door)
-    header.append(presenter.toggle)
+    def _show_view(self, key: str) -> None:
+        self.plots.active = self.keys.index(key)
 
-    def show_view(key: str) -> None:
-        plots.active = keys.index(key)
-
-    if link.lesson is None:
-        def address(*_: Any) -> None:
-            explorer.address_lead = {"presenter": "1"} if presenter.on else {}
-            explorer.readdress()
-        presenter.state.param.watch(address, "on")
-        address()
-        return None
-    bar = LessonBar(explorer, link.lesson, link.step, pictures, show_view, presenter)
-    main.insert(0, bar.panel)
-    plots.stylesheets = [*plots.stylesheets, STEP_VIEW_NEXT]
-    show_view(bar.step.view)
-    return bar
+    def _address(self) -> None:
+        if self.bar is not None:
+            self.bar.address()
+            return
+        self.explorer.address_lead = {"presenter": "1"} if self.presenter.on else {}
+        self.explorer.readdress()

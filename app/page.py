@@ -35,7 +35,7 @@ from .controls import (
 from .deferred import Later, folded_card
 from .dem_runner import DemRunner
 from .explorer import Explorer
-from .lessonbar import arrow_keys, hook_lesson
+from .lessonbar import LessonPlace, arrow_keys
 from .links import lesson_link, scene_from_query
 from .made_ahead import MadeAhead
 from .scene import Scene, SessionSettings
@@ -542,7 +542,7 @@ def make_page(query: dict[str, str], views: Views | None = None, solver: Solver 
     labels["fit-file"] = "Curve file to fit (CSV)"
     page = pn.Column(_header(explorer), body, Access(labels=labels), sizing_mode="stretch_both",
                      stylesheets=[PAGE_CSS], css_classes=["page"])
-    page.lesson = hook_lesson(lessoned, explorer, page[0], main, pictures, plots, keys)
+    page.lessons = LessonPlace(lessoned, explorer, page[0], main, pictures, plots, keys)
     for item in page[0]:  # the presenter's toggle, as high as the figures' buttons
         if "presenter-toggle" in (getattr(item, "css_classes", None) or ()):
             item.margin = (3, 6)
@@ -559,7 +559,7 @@ def bind_page(page: pn.Column) -> pn.Column:
     explorer = page.explorer
     _meta_viewport()
     serving.when_drawn(explorer.views.status.send_address)
-    if page.lesson is not None:
+    if page.lessons.bar is not None:
         arrow_keys()
     serving.attach(explorer, page, on_refused=guard(explorer, page.controls))
     doc = serving.session_document()

@@ -10,13 +10,14 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
-from urllib.parse import parse_qs, urlparse
+from urllib.parse import parse_qs
 
 import numpy as np
 import pytest
 import yaml
 
 from app import grains
+from app.a11y import DIMMED_CLASS
 from app.lesson import (
     LESSONS_DIR,
     LessonError,
@@ -26,6 +27,7 @@ from app.lesson import (
     parse_lesson,
     tab_views,
 )
+from app.lessonbar import SHOWN
 from app.links import lesson_link
 from app.scene import Scene, SessionSettings
 from app.solve import Solver, refusal, silo_of
@@ -187,56 +189,89 @@ def test_a_refused_lesson_is_left_out_of_the_header_and_its_link_says_why(tmp_pa
     assert lesson_link({"lesson": "good"}, tmp_path).lesson.title == LESSON.title
 
 
-def door_of(page) -> tuple[str, str, dict[str, str]]:
-    """The words, the name and the query of the page's one door to a lesson (or out of
-    one)."""
-    doors = [item for item in page[0] if "lesson-doors" in (item.css_classes or ())]
-    assert len(doors) == 1
-    found = re.findall(r"href='\?([^']*)' aria-label='([^']*)'[^>]*>([^<]*)</a>",
-                       doors[0].object)
-    assert len(found) == 1
-    query, name, words = found[0]
-    assert name.startswith(words)  # what is read out begins with what is shown
-    return words, name, {k: v[0] for k, v in
-                         parse_qs(urlparse("?" + query.replace("&amp;", "&")).query).items()}
+def address(page) -> dict[str, str]:
+    """The page's address bar query, as the explorer writes it."""
+    return {k: v[0] for k, v in parse_qs(page.explorer.query()).items()}
 
 
-def press_presenter(page) -> None:
-    toggle = next(item for item in page[0] if "presenter-toggle" in (item.css_classes or ()))
-    toggle.clicks += 1
+def press(page, label: str) -> None:
+    """Click the header's button of ``label``."""
+    button = next(item for item in page[0] if getattr(item, "label", None) == label)
+    button.clicks += 1
 
 
-def test_the_explorer_opens_each_lesson_and_keeps_presenter_mode():
+def test_the_header_opens_the_lesson_on_the_page_and_leaves_it_at_the_scene_on_screen():
+    """No new page, so no new session: the door puts the bar on top of the pictures at
+    the first step's scene, and takes it away again, leaving the scene as it is and the
+    pictures as they were; the address follows, presenter mode kept."""
     from app.page import make_page
 
     page = make_page({}, lazy=True)
-    assert door_of(page) == ("Lesson", f"Lesson: {LESSON.title}", {"lesson": "silo-effect"})
-    press_presenter(page)
-    assert door_of(page)[2] == {"lesson": "silo-effect", "presenter": "1"}
+    place, explorer = page.lessons, page.explorer
+    main, pictures = place.main, place.pictures
+    styles, classes = dict(pictures.styles), list(pictures.css_classes)
+    assert place.bar is None and [d.label for d in place.doors.values()] == ["Lesson"]
+    press(page, "Presenter mode")
+    press(page, "Lesson")
+    bar = place.bar
+    assert bar is not None and bar.index == 0 and main[0] is bar.panel
+    assert explorer.scene.values() == LESSON.steps[0].scene
+    assert explorer.settings.values() == LESSON.steps[0].settings
+    assert address(page) == {"lesson": "silo-effect", "step": "1", "presenter": "1"}
+    assert DIMMED_CLASS in pictures.css_classes
+    bar.go(2)
+    explorer.scene.phi = 21.0
+    explorer.settings.ensemble = True
+    settings = explorer.settings.values()
+    press(page, "Leave the lesson")
+    assert place.bar is None and bar.panel not in main
+    assert pictures.styles == {**styles, **SHOWN} and pictures.css_classes == classes
+    assert explorer.scene.values() == {**LESSON.steps[2].scene, "phi": 21.0}
+    assert explorer.settings.values() == settings
+    query = address(page)
+    assert "lesson" not in query and query["presenter"] == "1" and query["phi"] == "21"
+    assert [d.label for d in place.doors.values()] == ["Lesson"]
+    # The address out of the lesson opens the same picture.
+    out = make_page(query, lazy=True)
+    assert out.lessons.bar is None and out.explorer.message == ""
+    assert out.explorer.scene.values() == explorer.scene.values()
+    assert out.explorer.settings.values() == settings
+    press(page, "Lesson")  # in again: the first step
+    assert page.lessons.bar.index == 0 and main[0] is page.lessons.bar.panel
+    assert explorer.scene.values() == LESSON.steps[0].scene
+    for shown in (page, out):
+        shown.explorer.release()
+
+
+def test_a_lesson_refused_as_its_door_is_pressed_is_said_and_the_page_stays(monkeypatch):
+    """The lesson is read again at the press (the teacher may have changed its file)."""
+    from app import lessonbar
+    from app.page import make_page
+
+    page = make_page({}, lazy=True)
+    before = page.explorer.scene.values()
+
+    def refused(key: str) -> None:
+        raise LessonError(f"{key}.yml, step 2 (Wall friction), field choices: two or three")
+
+    monkeypatch.setattr(lessonbar, "load_lesson", refused)
+    press(page, "Lesson")
+    assert page.lessons.bar is None and page.explorer.scene.values() == before
+    assert page.explorer.message == ("The lesson was refused (silo-effect.yml, step 2 "
+                                     "(Wall friction), field choices: two or three).")
     page.explorer.release()
 
 
-def test_out_of_a_lesson_the_explorer_opens_at_the_scene_on_screen():
-    """The lesson's address holds only what was moved off its step's scene; the link out
-    writes every value, so the explorer it opens draws the same scene with the same
-    settings, and presenter mode stays on."""
+def test_a_lessons_link_opens_the_page_in_the_lesson_with_its_door_out():
     from app.page import make_page
 
-    page = make_page({"lesson": "silo-effect", "step": "3"}, lazy=True)
-    explorer = page.explorer
-    explorer.scene.phi = 21.0
-    explorer.settings.ensemble = True
-    press_presenter(page)
-    words, _, query = door_of(page)
-    assert words == "Leave the lesson"
-    assert "lesson" not in query and "step" not in query and query["presenter"] == "1"
-    out = make_page(query, lazy=True)
-    assert out.lesson is None and out.explorer.message == ""
-    assert out.explorer.scene.values() == {**LESSON.steps[2].scene, "phi": 21.0}
-    assert out.explorer.settings.values() == explorer.settings.values()
-    assert door_of(out)[2] == {"lesson": "silo-effect", "presenter": "1"}
-    for shown in (page, out):
-        shown.explorer.release()
+    page = make_page({"lesson": "silo-effect", "step": "3", "phi": "20"}, lazy=True)
+    place = page.lessons
+    assert place.bar.index == 2 and page.explorer.scene.phi == 20.0
+    assert [d.label for d in place.doors.values()] == ["Leave the lesson"]
+    press(page, "Leave the lesson")
+    assert place.bar is None and page.explorer.scene.phi == 20.0
+    page.explorer.release()
 
 
 @pytest.mark.parametrize("order", ["forward", "back", "jumps"])
@@ -247,7 +282,7 @@ def test_every_step_opens_without_a_refusal_whatever_step_came_before(order):
     from app.page import make_page
 
     page = make_page({"lesson": "silo-effect"}, lazy=True)
-    bar, explorer = page.lesson, page.explorer
+    bar, explorer = page.lessons.bar, page.explorer
     n = len(LESSON.steps)
     path = {"forward": range(n), "back": range(n - 1, -1, -1),
             "jumps": [5, 6, 5, 4, 5, 0, 5, 2]}[order]

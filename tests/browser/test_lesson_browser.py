@@ -15,7 +15,6 @@ from playwright.sync_api import Page, expect
 
 from app.lesson import load_lesson
 from app.presenter import AXIS_LABEL_PX, TICK_PX
-from tests.browser.conftest import DRAWN
 from tests.browser.test_a11y_browser import serious
 from tests.harness import ALL_DEEP, FIND_DEEP, WAIT_MS
 
@@ -167,31 +166,35 @@ def test_the_answer_brings_its_picture_onto_a_projectors_screen(projector, tmp_p
 
 
 @pytest.mark.browser
-def test_the_explorer_opens_the_lesson_and_the_lesson_leaves_at_its_scene(projector, tmp_path):
-    """The header's link opens the lesson, from the keyboard; its link out opens the
-    explorer at the step's scene with the value a student moved, every value written
-    out in the address bar."""
+def test_the_header_opens_the_lesson_and_leaves_it_on_the_same_page(projector, tmp_path):
+    """The header's "Lesson", from the keyboard, puts the lesson's bar on the page (no
+    new page: a room counts each page an address opens) and the arrow keys step it;
+    "Leave the lesson" takes it away, the scene kept with the value a student moved,
+    every value in the address bar, the pictures shown again."""
     page = projector()
-    door = page.get_by_role("link", name=f"Lesson: {LESSON.title}", exact=True)
-    expect(door).to_have_text("Lesson")
+    page.evaluate("() => { window.samePage = true; }")
+    door = page.get_by_role("button", name="Lesson", exact=True)
     door.focus()
     page.keyboard.press("Enter")
-    page.wait_for_url("**/app?lesson=silo-effect*", timeout=WAIT_MS)
-    page.wait_for_function(DRAWN, timeout=WAIT_MS)
     at_step(page, 1)
+    assert page.evaluate(OPACITY) < 0.5
+    page.locator("body").click(position={"x": 5, "y": 5})
+    page.keyboard.press("ArrowRight")
+    at_step(page, 2)
     page.locator(".control-phi .noUi-handle").focus()
     page.keyboard.press("ArrowRight")
-    page.wait_for_function("() => location.search.includes('phi=0.5')")
-    page.get_by_role("link", name="Leave the lesson, keep this scene", exact=True).click()
-    page.wait_for_url(lambda url: "lesson=" not in url and "phi=0.5" in url, timeout=WAIT_MS)
-    page.wait_for_function(DRAWN, timeout=WAIT_MS)
+    page.wait_for_function("() => location.search.includes('phi=15.5')")
+    page.get_by_role("button", name="Leave the lesson", exact=True).click()
     expect(page.locator(".lesson")).to_have_count(0)
-    step = LESSON.steps[0].scene
-    page.wait_for_function(f"() => {STATUS}.redraw[0] >= 1")
-    assert [typed(page, "phi"), typed(page, "m"), typed(page, "layers")] == [
-        "0.5", str(step["m"]), str(step["layers"])]
-    expect(page.get_by_role("link", name=f"Lesson: {LESSON.title}", exact=True)).to_be_visible()
+    page.wait_for_function("() => !location.search.includes('lesson=')"
+                           " && location.search.includes('layers=400')", timeout=WAIT_MS)
+    query = {k: v[0] for k, v in parse_qs(urlparse(page.url).query).items()}
+    assert query["phi"] == "15.5" and query["m"] == str(LESSON.steps[1].scene["m"])
+    page.wait_for_function(f"() => ({OPACITY})() === 1 && !({INERT})()")
+    assert page.evaluate("() => window.samePage === true")
     page.screenshot(path=str(tmp_path / "left-the-lesson.png"))
+    page.get_by_role("button", name="Lesson", exact=True).click()
+    at_step(page, 1)
 
 
 @pytest.mark.browser
