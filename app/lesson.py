@@ -79,10 +79,10 @@ def lesson_names(folder: Path = LESSONS_DIR) -> tuple[str, ...]:
 
 
 def lesson_titles(folder: Path = LESSONS_DIR) -> dict[str, str]:
-    """Each lesson's title by its key, for the page's links to them; a lesson refused
-    on load is left out (and logged: its own link, ``?lesson=<key>``, says why). A file
-    is read again only once it has changed: a page is built for every tab that opens,
-    and a lesson takes about 10 ms to read and check."""
+    """Each lesson's title by its key, for the header's doors into them; a lesson
+    refused on load is left out (and logged: its own link, ``?lesson=<key>``, says
+    why). A file is read again only once it has changed: a page is built for every tab
+    that opens, and a lesson takes about 10 ms to read and check."""
     titles = {key: _title(folder / f"{key}.yml", (folder / f"{key}.yml").stat().st_mtime_ns)
               for key in lesson_names(folder)}
     return {key: title for key, title in titles.items() if title is not None}

@@ -144,9 +144,9 @@ def lesson_link(query: Mapping[str, str], folder: Path = LESSONS_DIR) -> LessonL
     An unknown lesson of ``folder`` opens the explorer without one, as does one whose
     file is refused (the note says what is wrong in it, naming the file, the step and
     the field), a step out of range the nearest step, each with a note that never
-    repeats the link's text. The query returned is the
-    step's scene and settings with the link's own values over them, so that
-    ``?lesson=silo-effect&step=3`` alone opens step 3 as the lesson wrote it.
+    repeats the link's text. The query returned is the step's scene and settings with
+    the link's own values over them, so that ``?lesson=silo-effect&step=3`` alone opens
+    step 3 as the lesson wrote it.
     """
     rest = {k: v for k, v in query.items() if k not in LESSON_WORDS}
     notes = []
