@@ -83,8 +83,8 @@ def lesson_titles(folder: Path = LESSONS_DIR) -> dict[str, str]:
     refused on load is left out (and logged: its own link, ``?lesson=<key>``, says
     why). A file is read again only once it has changed: a page is built for every tab
     that opens, and a lesson takes about 10 ms to read and check."""
-    titles = {key: _title(folder / f"{key}.yml", (folder / f"{key}.yml").stat().st_mtime_ns)
-              for key in lesson_names(folder)}
+    paths = {key: folder / f"{key}.yml" for key in lesson_names(folder)}
+    titles = {key: _title(path, path.stat().st_mtime_ns) for key, path in paths.items()}
     return {key: title for key, title in titles.items() if title is not None}
 
 

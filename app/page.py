@@ -543,9 +543,6 @@ def make_page(query: dict[str, str], views: Views | None = None, solver: Solver 
     page = pn.Column(_header(explorer), body, Access(labels=labels), sizing_mode="stretch_both",
                      stylesheets=[PAGE_CSS], css_classes=["page"])
     page.lessons = LessonPlace(lessoned, explorer, page[0], main, pictures, plots, keys)
-    for item in page[0]:  # the presenter's toggle, as high as the figures' buttons
-        if "presenter-toggle" in (getattr(item, "css_classes", None) or ()):
-            item.margin = (3, 6)
     page.explorer = explorer  # for tests and benchmarks that drive the page
     page.controls = widgets  # each parameter's control made so far: those on the page
     return page

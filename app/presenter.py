@@ -70,7 +70,7 @@ class Presenter:
         # A button, not a toggle: a click is what the room's server takes from a page.
         self.toggle = pn.widgets.Button(label="Presenter mode", css_classes=["presenter-toggle"],
                                         color="primary" if on else "default",
-                                        margin=(8, 6))
+                                        margin=(3, 6))  # as high as the figures' buttons
         self.toggle.on_click(self._clicked)
         if on:
             self.apply()

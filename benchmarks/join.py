@@ -208,5 +208,6 @@ def main() -> None:
         if bare is not None:
             stop_served(bare)
 
+
 if __name__ == "__main__":
     main()
