@@ -17,6 +17,7 @@ part in, whenever the page changes:
 * a card opened from its header keeps the focus there: the card draws its header again
   when its parts first arrive (they are made when first unfolded), and the focus fell
   to the page, so that the next Tab came back to the header;
+* Escape hides the words of a "?" (:mod:`app.helptip`) that is hovered or focused;
 * every shadow root gets the focus ring of :data:`~app.bokeh_css.FOCUS_CSS`.
 
 It is a ``ReactiveHTML`` with a script, like the status line's parts
@@ -33,6 +34,7 @@ import param
 from panel.reactive import ReactiveHTML
 
 from .bokeh_css import ACTIVE_TAB, CARD_HEADER, FOCUS_CSS, HTML_PANE, SLIDER_HANDLE, TAB
+from .helptip import DISMISSED_CLASS, ICON_CLASS
 
 #: The class of a part shown too faint to read, and made inert while it is.
 DIMMED_CLASS = "dimmed"
@@ -44,7 +46,8 @@ PICTURES_CLASS = "pictures"
 _RENDER = f"""
     const TAB = "{TAB}", ACTIVE = "{ACTIVE_TAB}", PANE = "{HTML_PANE}",
           HANDLE = "{SLIDER_HANDLE}", DIMMED = "{DIMMED_CLASS}",
-          PICTURES = ".{PICTURES_CLASS}", HEADER = "{CARD_HEADER}";
+          PICTURES = ".{PICTURES_CLASS}", HEADER = "{CARD_HEADER}",
+          ICON = "{ICON_CLASS}", DISMISSED = "{DISMISSED_CLASS}";
     """ + """
     function roots(root, out) {
       out.push(root);
@@ -166,6 +169,20 @@ _RENDER = f"""
       }, 100);
     };
     document.addEventListener("click", state.keep, true);
+    // Escape hides the words of a "?" hovered or focused, until the pointer or the
+    // focus comes back to it (WCAG 1.4.13: dismissible without moving either).
+    state.dismiss = (event) => {
+      if (event.key !== "Escape") return;
+      for (const icon of deep(document, `.${ICON}`, []))
+        if (icon.matches(":hover, :focus")) icon.classList.add(DISMISSED);
+    };
+    state.undismiss = (event) => {
+      for (const el of event.composedPath())
+        if (el instanceof Element && el.classList.contains(ICON)) el.classList.remove(DISMISSED);
+    };
+    document.addEventListener("keydown", state.dismiss, true);
+    document.addEventListener("mouseover", state.undismiss, true);
+    document.addEventListener("focusin", state.undismiss, true);
     """
 
 
@@ -181,6 +198,9 @@ class Access(ReactiveHTML):
         "remove": """clearInterval(state.poll);
           document.removeEventListener("click", state.soon, true);
           document.removeEventListener("keyup", state.soon, true);
-          document.removeEventListener("click", state.keep, true);""",
+          document.removeEventListener("click", state.keep, true);
+          document.removeEventListener("keydown", state.dismiss, true);
+          document.removeEventListener("mouseover", state.undismiss, true);
+          document.removeEventListener("focusin", state.undismiss, true);""",
     }
     _stylesheets: ClassVar[list[str]] = [":host { display: none; }"]

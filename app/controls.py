@@ -22,14 +22,15 @@ import panel as pn
 import param
 from bokeh.document import Document
 from bokeh.model import Model
+from bokeh.models import Div, Slider, Spinner
 from bokeh.models import Row as BokehRow
-from bokeh.models import Slider, Spinner
 from panel.io.state import set_curdoc
 
 from . import serving
 from .about import help_text
 from .bokeh_css import NUMBER_BOX, PROJECTOR_CSS, SLIDER_BOX
 from .explorer import Explorer
+from .helptip import HELP_CSS, labelled
 from .scene import SOLIDS, WALL_TYPES, Dem3DSettings, Scene, SiloSettings
 
 __all__ = ["CHOICES", "CONTROLS", "FIG7_CONTROLS", "PROJECTOR_CSS", "SILO_CONTROLS",
@@ -95,17 +96,16 @@ class EditableSlider(pn.viewable.Viewer):
         self.box = Spinner(value=value, step=step, mode="int" if integer else "float",
                            margin=0, align="center", width=BOX_PX, css_classes=["slider-edit"],
                            stylesheets=[NUMBER_BOX, SLIDER_BOX, *sheets])
-        # A label longer than its row wraps, leaving room for the help icon after it
-        # (the bulk density's pushed its icon out of the silo's row, out of sight).
-        self.label = pn.widgets.StaticText(value=f"{label}:", margin=(0, 4, 0, 0),
-                                           align="end", stylesheets=sheets,
-                                           styles={"flex": "0 1 auto", "min-width": "0"})
-        # What the control changes opens on demand, beside its label (hover or focus).
-        tip = [] if help is None else [help_icon(help)]
-        parts = pn.pane.Bokeh(BokehRow(self.slider, self.box, sizing_mode="stretch_width"),
-                              sizing_mode="stretch_width", margin=0)
-        self.layout = pn.Column(pn.Row(self.label, *tip, sizing_mode="stretch_width"), parts,
-                                css_classes=list(css_classes or []),
+        # The label wraps when longer than its row, its "?" after it (the bulk density's
+        # "?" was once pushed out of the silo's row, out of sight).
+        self.label = Div(text=labelled(f"{label}:", help), margin=(0, 0, 2, 0),
+                         sizing_mode="stretch_width", stylesheets=[HELP_CSS])
+        # Each pane is its Bokeh model alone on the page (a pane wraps its model in a
+        # row only at a page's root).
+        parts = [pn.pane.Bokeh(self.label, sizing_mode="stretch_width", margin=0),
+                 pn.pane.Bokeh(BokehRow(self.slider, self.box, sizing_mode="stretch_width"),
+                               sizing_mode="stretch_width", margin=0)]
+        self.layout = pn.Column(*parts, css_classes=list(css_classes or []),
                                 sizing_mode="stretch_width", margin=(2, 10))
         self.layout.control = self  # found again from the page (controls_in)
         for part in (self.slider, self.box):
@@ -137,12 +137,6 @@ class EditableSlider(pn.viewable.Viewer):
         return self.layout
 
 
-def help_icon(words: str) -> pn.widgets.TooltipIcon:
-    """A "?" beside a control's label that shows ``words`` on hover or keyboard focus."""
-    return pn.widgets.TooltipIcon(value=words, margin=(0, 4), align="center",
-                                  css_classes=["help-icon"])
-
-
 def control(owner: param.Parameterized, name: str) -> pn.widgets.Widget | EditableSlider:
     """The control of parameter ``name`` of ``owner``, showing its value; its help
     (:data:`app.about.HELP`) opens on demand, as a tooltip."""
@@ -166,8 +160,9 @@ def control(owner: param.Parameterized, name: str) -> pn.widgets.Widget | Editab
         return pn.widgets.RadioButtonGroup(options=CHOICES[name], value=value, color="primary",
                                            variant="outline", **common)
     # No bounds of the box's own: the parameter refuses, in its words (ControlGuard).
+    # No label either: the page puts it above the box with its help (app.helptip).
     common["stylesheets"] = [*common["stylesheets"], NUMBER_BOX]
-    return pn.widgets.IntInput(label=p.label, value=value, **common)
+    return pn.widgets.IntInput(value=value, **common)
 
 
 def parts(widget: pn.widgets.Widget | EditableSlider) -> list[pn.widgets.Widget | Model]:

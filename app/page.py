@@ -22,19 +22,18 @@ from .a11y import PICTURES_CLASS, Access
 from .about import gloss, help_text
 from .bokeh_css import FLEXBOX_INNER, NARROW_TABS, WRAP_BUTTONS
 from .controls import (
-    CHOICES,
     CONTROLS,
     FIG7_CONTROLS,
     PROJECTOR_CSS,
     SILO_CONTROLS,
     control,
     guard,
-    help_icon,
     link,
 )
 from .deferred import Later, folded_card
 from .dem_runner import DemRunner
 from .explorer import Explorer
+from .helptip import help_pane, label_pane
 from .lessonbar import LessonPlace, arrow_keys
 from .links import lesson_link, scene_from_query
 from .made_ahead import MadeAhead
@@ -177,21 +176,22 @@ def widget_label(explorer: Explorer, name: str) -> str:
 def _linked_control(explorer: Explorer, widgets: dict[str, pn.widgets.Widget],
                     name: str) -> pn.viewable.Viewable:
     """The control of ``name``, linked both ways and kept in ``widgets``; a button group
-    gets its label above it (Panel draws none)."""
+    gets its label above it (Panel draws none), a number box its label with its help."""
     widgets[name] = widget = control(explorer.owner(name), name)
     link(explorer, widget, name)
     if isinstance(widget, pn.widgets.Checkbox):
         words = help_text(name)
-        return widget if words is None else pn.Row(widget, help_icon(words),
+        return widget if words is None else pn.Row(widget, help_pane(words, widget.label),
                                                    sizing_mode="stretch_width")
-    if name not in CHOICES:
+    if not isinstance(widget, pn.widgets.RadioButtonGroup | pn.widgets.IntInput):
         return widget
-    label = pn.pane.HTML(f"<b>{html.escape(widget_label(explorer, name))}</b>",
-                         styles={"font-size": "16px"}, margin=(4, 0, 0, 10))
-    help_words = widget.description  # on demand, beside the label, not under the buttons
-    widget.description = None
-    tip = [help_icon(help_words)] if help_words else []
-    return pn.Column(pn.Row(label, *tip), widget, sizing_mode="stretch_width")
+    # Its help on demand beside the label, not under the buttons; a number box's label
+    # with it, in place of the box's own, whose "?" opened on hover only.
+    help_words, widget.description = widget.description, None
+    box = isinstance(widget, pn.widgets.IntInput)
+    label = label_pane(widget_label(explorer, name) + (":" if box else ""), help_words,
+                       bold=not box, margin=(4, 0, 0, 10), sizing_mode="stretch_width")
+    return pn.Column(label, widget, sizing_mode="stretch_width")
 
 
 def shown_with(make: Callable[[], pn.viewable.Viewable], owner: param.Parameterized,
@@ -302,11 +302,10 @@ def _fit_controls(explorer: Explorer) -> list[pn.viewable.Viewable]:
     to_dem.on_click(fit_dem)
     upload.param.watch(fit_file, ["value", "filename"])
     clear.on_click(clear_fit)
-    label = pn.pane.HTML("<b>Fit to a curve file</b>", styles={"font-size": "15px"},
-                         margin=(6, 4, 0, 10))
-    columns = help_icon("A CSV file with a column fill_layers or depth_m, and a column "
-                        "base_load_N or pressure_Pa.")
-    return [to_dem, pn.Row(label, columns), upload, clear]
+    label = label_pane("Fit to a curve file", "A CSV file with a column fill_layers or "
+                       "depth_m, and a column base_load_N or pressure_Pa.",
+                       margin=(6, 4, 0, 10), sizing_mode="stretch_width")
+    return [to_dem, label, upload, clear]
 
 
 #: The model's limits are shown once ε or φ is past this share of its own limit.

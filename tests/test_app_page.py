@@ -250,3 +250,32 @@ def test_no_part_of_the_page_needs_the_browsers_module_loader(page):
     assert not [m for m in doc.models if isinstance(m, ReactiveESM)]
     assert any(type(m).__name__ == "ReactiveHTML" and "aria-live" in str(m.html)
                for m in doc.models)  # the status line is among them
+
+
+def test_every_controls_help_is_on_the_page_with_its_label_as_one_element(page):
+    """Each control's help is in its label's own element, after its "?" (``app.helptip``),
+    not in a tooltip model of its own: Panel's ``TooltipIcon`` was three Bokeh models a
+    control, beside its label's and its row's."""
+    import html
+
+    from bokeh.models import Div
+    from panel.models.markup import HTML
+
+    from app.about import help_text
+    from app.page import widget_label
+
+    doc = _document_of(page)
+    unfold(page)
+    # A Bokeh Div's html, and a Panel HTML pane's (which its model holds escaped).
+    texts = [m.text for m in doc.models if isinstance(m, Div)]
+    texts += [html.unescape(m.text) for m in doc.models if isinstance(m, HTML)]
+    for name in controls(page):
+        words = help_text(name)
+        if words is None:
+            continue
+        holding = [t for t in texts if html.escape(words) in t]
+        assert len(holding) == 1, name
+        if name not in ("ensemble", "dem", "dem3d", "fit_eps"):  # a checkbox has its own
+            label = html.escape(widget_label(page.explorer, name))
+            assert label in holding[0].split('class="help-icon"')[0], name
+    assert not [m for m in doc.models if type(m).__name__ == "TooltipIcon"]

@@ -48,9 +48,10 @@ BINARY_MIN = 256
 
 def styled_figure(name: str, x_label: str, y_label: str, grid: bool = True,
                   **kwargs: Any) -> figure:
-    """A figure styled to read from the back of a room; its title is HTML beside it.
-    ``grid=False``: none (not a hidden one: every model is a session's to build)."""
-    fig = figure(toolbar_location="above", sizing_mode="stretch_both", name=name,
+    """A figure styled to read from the back of a room; its title is HTML beside it, so
+    that the figure has none (not an empty one: every model is a session's to build).
+    ``grid=False``: no grid, not a hidden one."""
+    fig = figure(title=None, toolbar_location="above", sizing_mode="stretch_both", name=name,
                  x_axis_label=x_label, y_axis_label=y_label,
                  tools="pan,wheel_zoom,box_zoom,reset", **kwargs)
     if not grid:

@@ -206,9 +206,10 @@ class ForceMap(View):
         """The whole column, narrow, beside the map, with the map's window as a box.
 
         It draws from the map's own sources, so that it costs the browser no data."""
-        over = figure(name="force-overview", width=OVERVIEW_WIDTH, sizing_mode="stretch_height",
-                      toolbar_location=None, tools="", min_border_left=4,
-                      min_border_right=4, x_range=Range1d(0.0, 1.0, name="overview-x"),
+        over = figure(title=None, name="force-overview", width=OVERVIEW_WIDTH,
+                      sizing_mode="stretch_height", toolbar_location=None, tools="",
+                      min_border_left=4, min_border_right=4,
+                      x_range=Range1d(0.0, 1.0, name="overview-x"),
                       y_range=Range1d(0.0, 1.0, name="overview-y"), visible=False,
                       x_axis_type=None, y_axis_type=None)  # no axes, and so no grids
         over.add_glyph(self.frame, Segment(x0="x0", y0="y0", x1="x1", y1="y1", line_color="color",

@@ -161,3 +161,57 @@ def test_a_card_opened_by_its_header_keeps_the_focus_and_tab_enters_it(browser: 
         assert fold in after["within"], after  # into the card's first control
     finally:
         page.context.close()
+
+
+#: The "?" of a control (by its css class): its words, whether they show (and where),
+#: its accessible name and description, and whether it has the focus.
+HELP = """(control) => {""" + FIND_DEEP + """
+  const within = (el) => {  // the css classes of every shadow host around el
+    const out = [];
+    for (let h = el.getRootNode().host; h; h = h.getRootNode().host) out.push(...h.classList);
+    return out;
+  };
+  const icon = findDeep(document, (el) => el.classList?.contains('help-icon')
+                                       && within(el).includes(control));
+  if (!icon) return null;
+  const tip = icon.getRootNode().getElementById(icon.getAttribute('aria-describedby'));
+  const b = tip.getBoundingClientRect();
+  return {shown: getComputedStyle(tip).display !== 'none' && b.width > 0, words: tip.textContent,
+          role: tip.getAttribute('role'), name: icon.getAttribute('aria-label'),
+          tag: icon.tagName, left: b.left, right: b.right, bottom: b.bottom,
+          focused: icon.getRootNode().activeElement === icon};
+}"""
+
+
+@pytest.mark.browser
+def test_a_controls_help_opens_by_keyboard_and_by_hover_and_escape_hides_it(browser: Browser,
+                                                                            server):
+    """Panel's "?" opened its words on hover only: a keyboard never reached them. Now the
+    "?" is a button the Tab key stops at, described by its words, which show while it is
+    focused or hovered, inside the page's width, and Escape hides them."""
+    from app.about import help_text
+
+    page = opened(browser, server, LAPTOP)
+    try:
+        page.wait_for_function(f"() => ({HELP})('control-eps') !== null")
+        seen = page.evaluate(HELP, "control-eps")
+        assert seen["tag"] == "BUTTON" and seen["role"] == "tooltip"
+        assert seen["name"] == "About Internal friction ε (°)"
+        assert seen["words"] == help_text("eps") and not seen["shown"]
+        for _ in range(40):  # Tab from the top of the page to the "?"
+            page.keyboard.press("Tab")
+            if page.evaluate(HELP, "control-eps")["focused"]:
+                break
+        seen = page.evaluate(HELP, "control-eps")
+        assert seen["focused"] and seen["shown"]
+        assert 0 <= seen["left"] and seen["right"] <= LAPTOP["width"]
+        page.keyboard.press("Escape")
+        assert not page.evaluate(HELP, "control-eps")["shown"]
+        page.keyboard.press("Tab")  # on to the slider: the words stay hidden
+        assert not page.evaluate(HELP, "control-eps")["shown"]
+        page.locator(".control-eps .help-icon").hover()
+        assert page.evaluate(HELP, "control-eps")["shown"]  # the pointer opens them again
+        page.mouse.move(LAPTOP["width"] - 5, LAPTOP["height"] - 5)
+        assert not page.evaluate(HELP, "control-eps")["shown"]
+    finally:
+        page.context.close()
