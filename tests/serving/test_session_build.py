@@ -197,3 +197,14 @@ def test_a_tab_connected_while_its_page_builds_is_sent_its_page_once(server):
     assert kinds == []  # no PATCH-DOC of the page's roots before the document
     assert roots >= 1
     assert "phi=21&" in moved
+
+
+def test_a_served_page_holds_the_bokeh_models_the_readme_counts(server):
+    """The document a new tab of the default link pulls has as many models as the README
+    says a new page holds, in every place it says so."""
+    from tests.test_readme_numbers import PROSE, said
+
+    kinds, _ = run_on_own_loop(_page(server, ""))
+    counted = int(said(r"a new page holds (\d+) Bokeh models").group(1))
+    assert counted == sum(kinds.values())
+    assert set(re.findall(r"its (\d+) models", PROSE)) == {str(counted)}
