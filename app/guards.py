@@ -395,9 +395,10 @@ class Gate:
 
 # -- who may open a session ------------------------------------------------------------------
 
-#: Sessions one address may hold at once: a student's tab, a reload, a second tab to
-#: compare, one more; a closed tab's session is held until the unused-session lifetime
-#: passes (15 to 20 s in the room), so a reload briefly counts twice.
+#: Sessions one address may hold at once: a student's tab, a second tab to compare, two
+#: more. A closed or reloaded tab's session is held until the unused-session lifetime
+#: passes (15 to 20 s in the room); once its page has gone it counts only against twice
+#: this (:meth:`Doors.admit`), so that quick reloads are not refused.
 MAX_PER_CLIENT = 4
 #: Sessions the server holds at once: a class of 30 with some second tabs, and no more
 #: than the laptop holds at the largest scenes (about 30 MB each, so 1.2 GB at most).
@@ -471,14 +472,21 @@ class Doors:
         with self._held() as ledger:
             return ledger.counts()
 
-    def admit(self, address: str) -> None:
-        """Reserve a place for a session of ``address``, or raise :class:`RoomFull`."""
+    def admit(self, address: str, gone: int = 0) -> None:
+        """Reserve a place for a session of ``address``, or raise :class:`RoomFull`.
+
+        ``gone``: how many of the address's sessions have lost their page (a tab closed
+        or reloaded) and wait to be freed. They count against the room's total, and
+        against twice ``per_client`` for the address, not against ``per_client``: a
+        student reloading four times in 20 s is let in, and an address that opens and
+        drops pages holds at most twice the cap meanwhile."""
         with self._held() as ledger:
             counts = ledger.counts()
             if sum(counts.values()) >= self.total:
                 raise RoomFull(503, f"the room is full: the server holds {self.total} "
                                     "sessions, its most; try again when a tab has closed")
-            if counts.get(address, 0) >= self.per_client:
+            held = counts.get(address, 0)
+            if held - gone >= self.per_client or held >= 2 * self.per_client:
                 raise RoomFull(429, f"this computer has {self.per_client} explorers open, "
                                     "the most one may; close one, then reload in 20 s")
             ledger.pending[address] = ledger.pending.get(address, 0) + 1

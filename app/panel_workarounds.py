@@ -46,6 +46,7 @@ from typing import Any
 
 from bokeh.application.handlers.handler import Handler
 from bokeh.document import Document
+from bokeh.events import DocumentReady
 from bokeh.model import Model
 from bokeh.server.session import ServerSession
 from bokeh.server.util import check_allowlist
@@ -211,7 +212,30 @@ def _same_site(headers: Any) -> bool:
             and headers.get("Sec-Fetch-Dest", "document") == "document")
 
 
+#: This process's sessions whose page has been drawn, by id: the address that opened
+#: each, and the session (weakly). One whose websocket has since gone (its tab closed or
+#: reloaded) waits only for Bokeh to free it (:meth:`guards.Doors.admit`).
+_drawn: dict[str, tuple[str, weakref.ref[ServerSession]]] = {}
+
+
+def _gone(address: str) -> int:
+    """How many of this process's sessions of ``address`` have lost their drawn page."""
+    return sum(1 for owner, ref in list(_drawn.values())
+               if owner == address and (session := ref()) is not None
+               and session.connection_count == 0)
+
+
+def _mark_drawn(session: ServerSession, address: str) -> None:
+    """Note ``session`` in :data:`_drawn` once BokehJS says its page is drawn."""
+    def ready(event: DocumentReady) -> None:
+        _drawn[session_id] = (address, ref)
+
+    session_id, ref = session.id, weakref.ref(session)
+    session.document.on_event(DocumentReady, ready)
+
+
 def _free_place(session_context: Any) -> None:
+    _drawn.pop(session_context.id, None)
     doors.closed(session_context.id)
 
 
@@ -245,7 +269,8 @@ def install_session_doors() -> None:
     allowed for websockets) and the caps of :data:`doors` allow; once per process.
 
     A session counts from when it is made until Bokeh destroys it (its document's
-    ``on_session_destroyed``).
+    ``on_session_destroyed``); once its page was drawn and its websocket has gone, only
+    against twice the cap of its address (``guards.Doors.admit``).
 
     Sessions are made one at a time, each in a turn of the event loop of its own: a class
     whose 20 page requests arrive together would otherwise have them all made back to
@@ -267,7 +292,7 @@ def install_session_doors() -> None:
             raise HTTPError(403, reason="asked for by another site")
         address = self.request.remote_ip or "?"
         try:
-            doors.admit(address)
+            doors.admit(address, _gone(address))
         except guards.RoomFull as full:
             log.info("granpack: refused a session for %s: %s", address, full.reason)
             self.set_status(full.status, reason="The room is full"
@@ -288,6 +313,7 @@ def install_session_doors() -> None:
             raise
         if session.id not in doors.owners:  # a new session, not one asked for again
             session.document.on_session_destroyed(_free_place)
+            _mark_drawn(session, address)
         doors.opened(address, session.id)
         return session
 

@@ -155,6 +155,30 @@ def test_the_doors_count_sessions_by_address_and_in_all():
     assert doors.count() == {"a": 2}
 
 
+def test_a_tab_gone_counts_against_twice_the_cap_of_its_address_and_in_all():
+    doors = guards.Doors(per_client=2, total=5)
+    for i in range(2):
+        doors.admit("a")
+        doors.opened("a", f"s{i}")
+    with pytest.raises(guards.RoomFull) as full:
+        doors.admit("a")  # two tabs open: the cap
+    assert full.value.status == 429
+    # Both reloaded: their sessions wait to be freed, and the new pages are let in.
+    doors.admit("a", gone=2)
+    doors.opened("a", "s2")
+    doors.admit("a", gone=2)
+    doors.opened("a", "s3")
+    with pytest.raises(guards.RoomFull) as full:
+        doors.admit("a", gone=3)  # four held: twice the cap, whatever has gone
+    assert full.value.status == 429
+    doors.admit("b")
+    doors.opened("b", "s4")
+    with pytest.raises(guards.RoomFull) as full:
+        doors.admit("c")  # the room's total counts the gone ones
+    assert full.value.status == 503
+    assert doors.count() == {"a": 4, "b": 1}
+
+
 def test_a_session_two_processes_hold_counts_once_until_both_have_let_it_go(tmp_path):
     # A room of two processes: the page of session s1 was made by the other one (a live
     # process stands for it), and its websocket reached this one, which made it again.

@@ -10,6 +10,7 @@ explorer's message.
 
 from __future__ import annotations
 
+import time
 import urllib.error
 import urllib.request
 
@@ -46,6 +47,35 @@ def test_past_the_cap_a_page_gets_429_and_a_destroyed_sessions_place_is_free(tmp
         for _ in range(PER_CLIENT):
             mark = server.wait_for_log(r"session \S+ closed", mark).end()
         assert status(server.url)[0] == 200  # their places are free again
+        assert "Traceback" not in server.log()
+    finally:
+        stop_server(server)
+
+
+def test_a_reloaded_tab_frees_its_place_and_an_address_holds_at_most_twice_the_cap(tmp_path):
+    """A tab closed or reloaded keeps its session until the unused-session lifetime has
+    passed: four quick reloads of one tab were refused as "Too many explorers open".
+    Now a session whose drawn page has gone counts only against twice the cap."""
+    server = start_server(tmp_path / "server.log", lifetime_ms=60_000, per_client=PER_CLIENT)
+
+    async def draw_and_leave() -> None:
+        try:
+            for _ in range(PER_CLIENT):
+                tab = await Client.open(server)
+                await tab.document()
+                tab.close()
+        finally:
+            AsyncHTTPClient().close()
+
+    try:
+        run_on_own_loop(draw_and_leave())  # the cap's tabs drawn, then reloaded
+        deadline = time.monotonic() + 10.0  # until the server has seen them go
+        while (code := status(server.url)[0]) != 200 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert code == 200
+        assert status(server.url)[0] == 200  # a second new page beside them
+        code, body = status(server.url)
+        assert code == 429 and "Too many explorers open" in body  # twice the cap held
         assert "Traceback" not in server.log()
     finally:
         stop_server(server)
