@@ -82,7 +82,8 @@ class EditableSlider(pn.viewable.Viewer):
 
     def __init__(self, *, integer: bool, label: str, value: float, start: float, end: float,
                  step: float | None = None, css_classes: list[str] | None = None,
-                 stylesheets: list[str] | None = None, help: str | None = None) -> None:
+                 stylesheets: list[str] | None = None, help: str | None = None,
+                 help_above: bool = False) -> None:
         super().__init__(value=value)
         self.start, self.end = start, end
         sheets = list(stylesheets or [])
@@ -98,8 +99,11 @@ class EditableSlider(pn.viewable.Viewer):
                            stylesheets=[NUMBER_BOX, SLIDER_BOX, *sheets])
         # The label wraps when longer than its row, its "?" after it (the bulk density's
         # "?" was once pushed out of the silo's row, out of sight).
-        self.label = Div(text=labelled(f"{label}:", help), margin=(0, 0, 2, 0),
-                         sizing_mode="stretch_width", stylesheets=[HELP_CSS])
+        # Its words open over the label under a picture (the silo's), near the screen's
+        # bottom edge.
+        self.label = Div(text=labelled(f"{label}:", help, above=help_above),
+                         margin=(0, 0, 2, 0), sizing_mode="stretch_width",
+                         stylesheets=[HELP_CSS])
         # Each pane is its Bokeh model alone on the page (a pane wraps its model in a
         # row only at a page's root).
         parts = [pn.pane.Bokeh(self.label, sizing_mode="stretch_width", margin=0),
@@ -153,7 +157,7 @@ def control(owner: param.Parameterized, name: str) -> pn.widgets.Widget | Editab
         return EditableSlider(integer=isinstance(p, param.Integer), label=p.label,
                               value=value, start=soft_lo, end=soft_hi,
                               step=None if isinstance(p, param.Integer) else p.step,
-                              help=words, **common)
+                              help=words, help_above=name in SILO_CONTROLS, **common)
     common["sizing_mode"] = "stretch_width"
     common["description"] = words or p.doc
     if kind == "buttons":

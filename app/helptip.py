@@ -23,7 +23,8 @@ DISMISSED_CLASS = "dismissed"
 
 #: The look of the label, the "?" (a grey ring, as Panel's was) and its words: under
 #: the label, over what follows it, as wide as the label's row and at least 240 px
-#: (220 px leftwards beside a checkbox, whose "?" ends a 250 px row of the sidebar).
+#: (220 px leftwards beside a checkbox, whose "?" ends a 250 px row of the sidebar);
+#: over the label instead for a control under its picture, near the screen's bottom edge.
 HELP_CSS = f"""
 .labelled {{ position: relative; font-size: 16px; line-height: 1.3; }}
 .{ICON_CLASS} {{ width: 17px; height: 17px; padding: 0; margin: 0 0 0 6px;
@@ -35,6 +36,7 @@ HELP_CSS = f"""
   line-height: 1.35; border: 1px solid #9a9a9a; border-radius: 4px;
   box-shadow: 0 2px 6px rgba(0, 0, 0, 0.2); }}
 .alone .{TIP_CLASS} {{ left: auto; right: 0; width: 220px; }}
+.above .{TIP_CLASS} {{ top: auto; bottom: 100%; }}
 .{ICON_CLASS}:hover + .{TIP_CLASS}, .{ICON_CLASS}:focus-visible + .{TIP_CLASS},
 .{TIP_CLASS}:hover {{ display: block; }}
 .{ICON_CLASS}.{DISMISSED_CLASS} + .{TIP_CLASS} {{ display: none; }}
@@ -48,13 +50,15 @@ def tip(words: str, about: str) -> str:
             f'<span class="{TIP_CLASS}" id="help" role="tooltip">{html.escape(words)}</span>')
 
 
-def labelled(label: str, words: str | None, *, bold: bool = False) -> str:
+def labelled(label: str, words: str | None, *, bold: bool = False,
+             above: bool = False) -> str:
     """HTML of ``label`` (plain text, bold if asked) and, when there are ``words``,
-    the "?" after it."""
+    the "?" after it, whose words open under the label (over it if ``above``)."""
     text = html.escape(label)
     shown = f"<b>{text}</b>" if bold else text
     help_part = "" if words is None else tip(words, label.rstrip(":"))
-    return f'<div class="labelled">{shown}{help_part}</div>'
+    where = " above" if above else ""
+    return f'<div class="labelled{where}">{shown}{help_part}</div>'
 
 
 def help_pane(words: str, about: str) -> pn.pane.HTML:
@@ -64,9 +68,9 @@ def help_pane(words: str, about: str) -> pn.pane.HTML:
                         stylesheets=[HELP_CSS], margin=(0, 4), align="center")
 
 
-def label_pane(label: str, words: str | None, *, bold: bool = True,
+def label_pane(label: str, words: str | None, *, bold: bool = True, above: bool = False,
                **params: object) -> pn.pane.HTML:
     """``label`` (in bold unless asked), its "?" after it, as one pane: a button
     group's label, or a number box's."""
-    return pn.pane.HTML(labelled(label, words, bold=bold), stylesheets=[HELP_CSS],
-                        **params)
+    return pn.pane.HTML(labelled(label, words, bold=bold, above=above),
+                        stylesheets=[HELP_CSS], **params)

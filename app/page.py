@@ -190,7 +190,8 @@ def _linked_control(explorer: Explorer, widgets: dict[str, pn.widgets.Widget],
     help_words, widget.description = widget.description, None
     box = isinstance(widget, pn.widgets.IntInput)
     label = label_pane(widget_label(explorer, name) + (":" if box else ""), help_words,
-                       bold=not box, margin=(4, 0, 0, 10), sizing_mode="stretch_width")
+                       bold=not box, above=name in SILO_CONTROLS, margin=(4, 0, 0, 10),
+                       sizing_mode="stretch_width")
     return pn.Column(label, widget, sizing_mode="stretch_width")
 
 

@@ -278,4 +278,6 @@ def test_every_controls_help_is_on_the_page_with_its_label_as_one_element(page):
         if name not in ("ensemble", "dem", "dem3d", "fit_eps"):  # a checkbox has its own
             label = html.escape(widget_label(page.explorer, name))
             assert label in holding[0].split('class="help-icon"')[0], name
+        # Under the silo's plot, near the screen's bottom edge, the words open upwards.
+        assert ('class="labelled above"' in holding[0]) == (name in SILO_CONTROLS), name
     assert not [m for m in doc.models if type(m).__name__ == "TooltipIcon"]
