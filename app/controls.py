@@ -33,7 +33,8 @@ from .explorer import Explorer
 from .helptip import HELP_CSS, labelled
 from .scene import SOLIDS, WALL_TYPES, Dem3DSettings, Scene, SiloSettings
 
-__all__ = ["CHOICES", "CONTROLS", "FIG7_CONTROLS", "PROJECTOR_CSS", "SILO_CONTROLS",
+__all__ = ["CHOICES", "CONTROLS", "FIG7_CONTROLS", "HELP_ABOVE", "PROJECTOR_CSS",
+           "SILO_CONTROLS",
            "ControlGuard", "EditableSlider", "control", "control_names", "control_of",
            "controls_in", "guard", "link", "parts", "put_back"]
 
@@ -56,6 +57,9 @@ CONTROLS = {
 SILO_CONTROLS = SiloSettings.names()
 #: The 3-D DEM's switch sits in the Fig. 7 tab, over the plot its point is drawn on.
 FIG7_CONTROLS = Dem3DSettings.names()
+#: The controls whose help opens over their label, not under it: the silo's, under its
+#: plot, near the screen's bottom edge.
+HELP_ABOVE = frozenset(SILO_CONTROLS)
 #: Button labels of the choices, label -> value; each group in one line of the sidebar
 #: ("other loads" and "other widths" pushed the last past its edge).
 CHOICES = {"load": {name: name for name in Scene.param["load"].objects},
@@ -157,9 +161,9 @@ def control(owner: param.Parameterized, name: str) -> pn.widgets.Widget | Editab
         return EditableSlider(integer=isinstance(p, param.Integer), label=p.label,
                               value=value, start=soft_lo, end=soft_hi,
                               step=None if isinstance(p, param.Integer) else p.step,
-                              help=words, help_above=name in SILO_CONTROLS, **common)
+                              help=words, help_above=name in HELP_ABOVE, **common)
+    # A button group's and a number box's help: the page's, beside the label it gives.
     common["sizing_mode"] = "stretch_width"
-    common["description"] = words or p.doc
     if kind == "buttons":
         return pn.widgets.RadioButtonGroup(options=CHOICES[name], value=value, color="primary",
                                            variant="outline", **common)

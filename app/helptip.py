@@ -44,7 +44,9 @@ HELP_CSS = f"""
 
 
 def tip(words: str, about: str) -> str:
-    """HTML of the "?" that opens ``words``; its name says what it is ``about``."""
+    """HTML of the "?" that opens ``words``; its name says what it is ``about``. The id
+    its description refers to is the same in every label: each element is drawn in a
+    shadow root of its own."""
     return (f'<button type="button" class="{ICON_CLASS}" aria-label="About '
             f'{html.escape(about)}" aria-describedby="help">?</button>'
             f'<span class="{TIP_CLASS}" id="help" role="tooltip">{html.escape(words)}</span>')

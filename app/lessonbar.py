@@ -291,7 +291,8 @@ DOOR_CLASS = "lesson-door"
 class LessonPlace:
     """A page's lesson: the header's door into each lesson and out of it, and the bar on
     top of ``main`` while a lesson is on. Both happen on the page, with no new session
-    (a room counts each page an address opens). ``plots`` are the tabs of the views
+    (each page a tab loads is built again, and counts under its address's cap until the
+    room frees it). ``plots`` are the tabs of the views
     ``keys``; ``link`` is what the page's link asked for.
 
     One lesson's door says "Lesson" (the first screen holds few words; its bar gives

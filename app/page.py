@@ -24,6 +24,7 @@ from .bokeh_css import FLEXBOX_INNER, NARROW_TABS, WRAP_BUTTONS
 from .controls import (
     CONTROLS,
     FIG7_CONTROLS,
+    HELP_ABOVE,
     PROJECTOR_CSS,
     SILO_CONTROLS,
     control,
@@ -187,10 +188,10 @@ def _linked_control(explorer: Explorer, widgets: dict[str, pn.widgets.Widget],
         return widget
     # Its help on demand beside the label, not under the buttons; a number box's label
     # with it, in place of the box's own, whose "?" opened on hover only.
-    help_words, widget.description = widget.description, None
+    words = help_text(name) or type(explorer.owner(name)).param[name].doc
     box = isinstance(widget, pn.widgets.IntInput)
-    label = label_pane(widget_label(explorer, name) + (":" if box else ""), help_words,
-                       bold=not box, above=name in SILO_CONTROLS, margin=(4, 0, 0, 10),
+    label = label_pane(widget_label(explorer, name) + (":" if box else ""), words,
+                       bold=not box, above=name in HELP_ABOVE, margin=(4, 0, 0, 10),
                        sizing_mode="stretch_width")
     return pn.Column(label, widget, sizing_mode="stretch_width")
 
