@@ -5,15 +5,19 @@ and cannot be chosen by a client), sets the caps on sessions, and runs ``panel s
 app`` with the room's options -- listening on that address only, websockets and pages
 only for that address and port, a closed tab's session freed 15 to 20 s later, a
 websocket frame at most :data:`guards.MAX_MESSAGE_BYTES`; ``--num-procs N`` serves
-from N processes (Bokeh's own option), which count the caps' sessions in one file.
+from N processes (Bokeh's own option), which count the caps' sessions in one file, removed
+when the room ends.
 ``panel serve app`` for one person on localhost keeps working without any of this.
 """
 
 from __future__ import annotations
 
 import argparse
+import atexit
+import contextlib
 import os
 import secrets
+import signal
 import sys
 import tempfile
 from collections.abc import Sequence
@@ -24,6 +28,8 @@ from pathlib import Path
 APP = Path(__file__).resolve().parent
 #: ms: how long a closed tab's session is kept, and how often the server looks.
 LIFETIME_MS, CHECK_MS = 15_000, 5_000
+#: The start of the name of the file in which a room's processes count their sessions.
+DOORS_PREFIX = "granpack-doors-"
 
 
 def panel_arguments(args: argparse.Namespace) -> list[str]:
@@ -54,13 +60,33 @@ def caps_environment(args: argparse.Namespace) -> dict[str, str]:
     env = {MAX_SESSIONS_ENV: str(args.max_sessions),
            MAX_PER_CLIENT_ENV: str(args.max_per_client)}
     if args.num_procs != 1:
-        handle, path = tempfile.mkstemp(prefix="granpack-doors-", suffix=".json")
+        handle, path = tempfile.mkstemp(prefix=DOORS_PREFIX, suffix=".json")
         os.close(handle)
         env[DOORS_FILE_ENV] = path
         # A page waits for its websocket (which may reach the other process) before it
         # is built, as long as an unused session is kept (app/session_build.py).
         env[SOCKET_WAIT_ENV] = str(args.unused_session_lifetime / 1e3)
     return env
+
+
+def removed_at_end(path: str) -> None:
+    """Have the file at ``path`` removed when this process ends: by returning, by an
+    exception (Ctrl-C's KeyboardInterrupt), or by a plain SIGTERM, which then ends it as
+    SystemExit rather than at once. Not by the processes forked from it, which inherit
+    the exit hook but are not this process, and which keep SIGTERM's default action."""
+    room = os.getpid()
+
+    def remove() -> None:
+        if os.getpid() == room:
+            with contextlib.suppress(FileNotFoundError):
+                os.remove(path)
+
+    def end(signum: int, frame: object) -> None:
+        raise SystemExit(128 + signum)
+
+    atexit.register(remove)
+    signal.signal(signal.SIGTERM, end)
+    os.register_at_fork(after_in_child=lambda: signal.signal(signal.SIGTERM, signal.SIG_DFL))
 
 
 def parse(argv: Sequence[str] | None = None) -> argparse.Namespace:
@@ -97,7 +123,6 @@ def die_with_this_process() -> None:
     if not sys.platform.startswith("linux"):
         return
     import ctypes
-    import signal
 
     room = os.getpid()
     libc = ctypes.CDLL(None, use_errno=True)
@@ -116,13 +141,22 @@ def die_with_this_process() -> None:
 def main(argv: Sequence[str] | None = None) -> None:
     os.environ.update(secret_environment())
     args = parse(argv)
-    os.environ.update(caps_environment(args))
+    caps = caps_environment(args)
+    os.environ.update(caps)
     if args.num_procs != 1:
+        from .serving import DOORS_FILE_ENV
+
+        removed_at_end(caps[DOORS_FILE_ENV])
         die_with_this_process()
     from panel.command import main as panel_main
 
     sys.argv = panel_arguments(args)
-    panel_main()
+    try:
+        panel_main()
+    except KeyboardInterrupt:
+        # Ctrl-C reached the first of several processes, which only waits for the
+        # others (tornado's fork_processes): an end, not a fault to print.
+        raise SystemExit(128 + signal.SIGINT) from None
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import asyncio
 import re
+import signal
 import time
 import urllib.error
 import urllib.request
@@ -13,6 +14,7 @@ from pathlib import Path
 
 from served import Client, free_port, room_command, start_served, stop_served
 
+from app.room import DOORS_PREFIX
 from tests.harness import BokehClient, run_on_own_loop
 
 PER_CLIENT = 4
@@ -59,8 +61,11 @@ async def drawn(url: str) -> dict:
 def test_a_two_process_room_refuses_the_fifth_session_of_one_address(tmp_path):
     port = free_port()
     log = tmp_path / "server.log"
+    temporary = tmp_path / "tmp"  # where the room makes the file its processes count in
+    temporary.mkdir()
     server = start_served(room_command(port, "--num-procs", "2", "--max-per-client",
-                                       str(PER_CLIENT)), port, log)
+                                       str(PER_CLIENT)), port, log,
+                          env={"TMPDIR": str(temporary)})
     url = f"http://127.0.0.1:{port}/app"
     stopped = False
     try:
@@ -76,20 +81,28 @@ def test_a_two_process_room_refuses_the_fifth_session_of_one_address(tmp_path):
         text = log.read_text()
         assert text.count("(counted by every process)") == 2  # two processes serve
         assert "Traceback" not in text
+        counted = list(temporary.glob(f"{DOORS_PREFIX}*"))
+        assert len(counted) == 1 and counted[0].stat().st_size > 0, counted
         # Stopping the room (SIGTERM to the process it was started as) stops the
-        # processes that serve it, and the port is free again.
+        # processes that serve it, the port is free again and the count's file gone.
         serving = children_of(server.pid)
         assert len(serving) >= 2
         stop_served(server)
         stopped = True
-        deadline = time.monotonic() + 30
-        while any(running(pid) for pid in serving) and time.monotonic() < deadline:
-            time.sleep(0.2)
-        assert not any(running(pid) for pid in serving)
+        _gone(serving)
         assert _refused(f"http://127.0.0.1:{port}/static/js/bokeh.min.js")
+        assert not counted[0].exists()
+        assert "Traceback" not in log.read_text()
     finally:
         if not stopped:
             stop_served(server)
+
+
+def _gone(pids: set[int]) -> None:
+    deadline = time.monotonic() + 30
+    while any(running(pid) for pid in pids) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not any(running(pid) for pid in pids)
 
 
 def _refused(url: str) -> bool:
@@ -103,10 +116,13 @@ def _refused(url: str) -> bool:
 def test_a_two_process_room_builds_a_page_only_where_its_websocket_goes(tmp_path):
     port = free_port()
     log = tmp_path / "server.log"
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
     lifetime_ms = 2000
     server = start_served(room_command(port, "--num-procs", "2", "--max-per-client", "30",
                                        "--unused-session-lifetime", str(lifetime_ms),
-                                       "--check-unused-sessions", "500"), port, log)
+                                       "--check-unused-sessions", "500"), port, log,
+                          env={"TMPDIR": str(temporary)})
     url = f"http://127.0.0.1:{port}/app"
     try:
         async def pages(n: int) -> list[str]:  # n page loads at once, no websocket
@@ -128,6 +144,13 @@ def test_a_two_process_room_builds_a_page_only_where_its_websocket_goes(tmp_path
         # The frames left unbuilt were let go as unused sessions: the address's places
         # are free again (30 a client; 20 held would refuse 9 of these 19).
         assert len(run_on_own_loop(pages(19))) == 19
+        assert "Traceback" not in log.read_text()
+        # Ctrl-C in the room's terminal: the same end, the count's file gone with it.
+        serving = children_of(server.pid)
+        server.send_signal(signal.SIGINT)
+        server.wait(timeout=30)
+        _gone(serving)
+        assert not list(temporary.glob(f"{DOORS_PREFIX}*"))
         assert "Traceback" not in log.read_text()
     finally:
         stop_served(server)
