@@ -89,6 +89,25 @@ def removed_at_end(path: str) -> None:
     os.register_at_fork(after_in_child=lambda: signal.signal(signal.SIGTERM, signal.SIG_DFL))
 
 
+def usable_cores() -> int:
+    """The cores this process may run on: its affinity where the system has one."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def cores_hint(num_procs: int, cores: int) -> str | None:
+    """What the room says as it starts when one process serves it on a computer of
+    several ``cores``: how to use them (Bokeh's ``--num-procs`` forks, which Windows
+    cannot); None otherwise."""
+    if num_procs != 1 or cores < 2 or sys.platform == "win32":
+        return None
+    return (f"granpack: one process serves the room on this computer's {cores} cores; "
+            "--num-procs 0 serves it from one process a core, and a class that opens the "
+            "link at once has its pages sooner (README: \"More than one core\")")
+
+
 def parse(argv: Sequence[str] | None = None) -> argparse.Namespace:
     from . import guards
 
@@ -150,6 +169,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         die_with_this_process()
     from panel.command import main as panel_main
 
+    hint = cores_hint(args.num_procs, usable_cores())
+    if hint is not None:
+        print(hint, file=sys.stderr, flush=True)
     sys.argv = panel_arguments(args)
     try:
         panel_main()

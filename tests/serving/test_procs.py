@@ -80,6 +80,7 @@ def test_a_two_process_room_refuses_the_fifth_session_of_one_address(tmp_path):
         assert late.count(200) <= 1 and late.count(429) >= len(late) - 1, codes
         text = log.read_text()
         assert text.count("(counted by every process)") == 2  # two processes serve
+        assert "one process serves the room" not in text
         assert "Traceback" not in text
         counted = list(temporary.glob(f"{DOORS_PREFIX}*"))
         assert len(counted) == 1 and counted[0].stat().st_size > 0, counted

@@ -7,6 +7,7 @@ import urllib.request
 import pytest
 from served import FIND, SEND, STATUS, open_explorer, scene, wait_for_scene
 
+from app.room import cores_hint, usable_cores
 from app.scene import Scene
 
 #: The ensemble's band's length: 0 on a page that never showed it, which holds no band.
@@ -74,3 +75,16 @@ def test_a_page_whose_websocket_never_came_frees_its_explorer(server):
         assert answer.status == 200
     server.wait_for_log(r"session \S+ opened; 1 explorer\(s\) alive", mark)
     assert server.wait_for_closed(mark) == 0
+
+
+def test_a_room_of_one_process_on_several_cores_says_how_to_use_them(server):
+    """``python -m app.room`` serves from one process unless asked; on a computer of
+    several cores it says, as it starts, how to serve from all of them."""
+    hint = cores_hint(1, usable_cores())
+    if usable_cores() > 1:
+        assert hint is not None and hint in server.log()
+        assert f"this computer's {usable_cores()} cores" in hint and "--num-procs 0" in hint
+    else:
+        assert hint is None and "--num-procs" not in server.log()
+    # Asked for more processes, or with one core, it says nothing.
+    assert cores_hint(2, 8) is None and cores_hint(0, 8) is None and cores_hint(1, 1) is None
