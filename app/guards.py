@@ -158,12 +158,23 @@ def collapse(events: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return [event for i, event in enumerate(events) if last[_key(event)] == i]
 
 
+#: The keys of a model a page writes out whole instead of as a reference ({"id": ...}).
+WHOLE_MODEL = frozenset({"type", "name", "id", "attributes"})
+
+
 def _event_model(event: dict[str, Any]) -> str | None:
+    """The id of the model an event names. BokehJS names a model it was sent since the
+    page last sent anything by writing it out whole, attributes and all (a button of a
+    card just opened, clicked first): only its id is read, and the event is passed on
+    with that id alone, so the attributes never reach the document."""
     entries = event.get("values", {}).get("entries", [])
     for entry in entries if isinstance(entries, list) else ():
-        if (isinstance(entry, list) and len(entry) == 2 and entry[0] == "model"
-                and isinstance(entry[1], dict) and set(entry[1]) == {"id"}):
-            return entry[1]["id"]
+        if not (isinstance(entry, list) and len(entry) == 2 and entry[0] == "model"
+                and isinstance(entry[1], dict)):
+            continue
+        ref = entry[1]
+        if set(ref) == {"id"} or (ref.get("type") == "object" and set(ref) <= WHOLE_MODEL):
+            return ref.get("id") if isinstance(ref.get("id"), str) else None
     return None
 
 

@@ -48,6 +48,31 @@ def test_only_a_controls_value_gets_through_and_a_burst_collapses(page):
     assert len(patch.dropped) == 5 and patch.refused == []
 
 
+def whole_click(model: str, **attributes: object) -> dict:
+    """A click as BokehJS writes it for a model it was sent since the page last sent
+    anything: the model written out whole."""
+    event = click(model)
+    event["msg_data"]["values"]["entries"] = [["model", {
+        "type": "object", "name": "panel.models.widgets.Button", "id": model,
+        "attributes": attributes}]]
+    return event
+
+
+def test_a_click_naming_its_button_whole_gets_through_as_its_id_alone(page):
+    doc, _, buttons, _ = page
+    patch = guards.read_patch({"events": [
+        whole_click(buttons.id, labels=["x"], active=2)]}, doc)
+    # Passed on as a click of the document's own model; nothing the page wrote of it.
+    assert patch.events == [click(buttons.id)] and patch.dropped == []
+    assert buttons.labels == ["none", "uniform", "point"] and buttons.active == 0
+    # A model the document does not hold, or one written with more than a model's
+    # parts, is still dropped.
+    odd = whole_click(buttons.id)
+    odd["msg_data"]["values"]["entries"][0][1]["more"] = 1
+    patch = guards.read_patch({"events": [whole_click("elsewhere"), odd]}, doc)
+    assert patch.events == [] and len(patch.dropped) == 2
+
+
 def test_a_card_opened_gets_through_and_only_a_cards_collapsed(page):
     from panel.models.layout import Card
 

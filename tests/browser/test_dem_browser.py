@@ -95,3 +95,15 @@ def test_a_curve_file_is_fitted_and_a_broken_one_refused_keeping_the_fit(open_pa
     assert page.locator(".fit-result").inner_text() == fitted
     assert page.evaluate(DATA, "overlay-lines")["label"] == lines["label"]
     assert count(page, "curve-points", "x") == 4
+
+
+@pytest.mark.browser
+def test_a_button_of_the_fit_just_opened_answers_its_first_click(open_page):
+    """The fit's buttons are sent to the page when its card is opened; BokehJS names a
+    model it was sent since it last sent anything by writing it out whole, and the
+    room's guard once dropped such a click: "Fit φ to the DEM" then did nothing."""
+    page = open_page(SMALL)
+    page.locator(".fit-controls .card-header").first.click()
+    page.locator(".fit-dem button").click()  # nothing else sent since the card opened
+    notice = page.locator(".notice-refused")
+    expect(notice).to_contain_text("run the real grains (DEM) first", use_inner_text=True)
