@@ -508,7 +508,9 @@ class Explorer(param.Parameterized):
         """Fit the network to the DEM on screen; False (with a message) if there is none."""
         run = self._dem_run
         if run is None or self.solution is None or self.solution.dem is None:
-            self.message = "Fit: run the real grains (DEM) first."
+            self.message = ("Fit: the real grains (DEM) are still being poured; fit once "
+                            "they are drawn." if self.dem_running
+                            else "Fit: run the real grains (DEM) first.")
             return False
         dem = self.solution.dem
         source = f"the DEM ({grains.PROTOCOL_WORDS[dem.protocol]})"

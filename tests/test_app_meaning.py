@@ -322,10 +322,13 @@ def test_a_running_dem_says_in_its_tab_which_fill_it_pours():
     assert f"Pouring fill 3 of 8 (the column up to {fills[2]} layers)" in said
     assert "sliding the walls" in said and view.progress.value == 25
     assert e.dem_running and e.solution.dem is None
+    # A fit asked for meanwhile says the run is on its way, not to start one.
+    assert not e.fit_dem() and "still being poured" in e.message
     run = shipped_run_of({**e.good, "seed": 1})
     on_result(run)
     assert e.solution.dem is not None and e.solution.dem_status is None
     assert not view.progress.visible and "times the DEM's" in html.unescape(view.summary.object)
+    assert e.fit_dem() and e.solution.fit is not None
 
 
 def test_the_dems_default_fills_are_those_of_its_runs():
