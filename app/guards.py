@@ -37,10 +37,19 @@ from typing import Any
 
 from bokeh.document import Document
 from bokeh.model import Model
-from bokeh.models import Checkbox, FileInput, LayoutDOM, RadioButtonGroup, Range, Tabs
+from bokeh.models import (
+    Checkbox,
+    FileInput,
+    LayoutDOM,
+    RadioButtonGroup,
+    Range,
+    Tabs,
+    Tooltip,
+)
 from bokeh.models.widgets import AbstractSlider, InputWidget
 from panel.models.browser import BrowserInfo
 from panel.models.layout import Card
+from panel.models.layout import Column as PanelColumn
 from panel.models.location import Location
 from panel.models.widgets import FileDownload
 
@@ -87,6 +96,12 @@ ATTRS: dict[str, Callable[[Model], bool]] = {
         "timezone_offset", "webgl")},
     **{part: _kinds(Location) for part in (
         "href", "hostname", "pathname", "protocol", "port", "search", "hash", "reload")},
+}
+
+#: What a page reports of its own accord and the server never reads, dropped without a
+#: log line: the sidebar's scroll position as it is scrolled, a hover tip shown or hidden.
+QUIET: dict[str, Callable[[Model], bool]] = {
+    "scroll_position": _kinds(PanelColumn), "visible": _kinds(Tooltip),
 }
 
 
@@ -191,6 +206,8 @@ def _read_event(event: object, doc: Document, patch: Patch, takes: Takes | None)
         ref, attr, new = event.get("model"), event.get("attr"), event.get("new")
         model_id = ref.get("id") if isinstance(ref, dict) and set(ref) == {"id"} else None
         model = doc.get_model_by_id(model_id) if isinstance(model_id, str) else None
+        if model is not None and attr in QUIET and QUIET[attr](model):
+            return
         if model is None or not isinstance(attr, str) or attr not in ATTRS \
                 or not ATTRS[attr](model):
             patch.dropped.append(f"{attr!r} of model {short(model_id, 40)}")

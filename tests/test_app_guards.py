@@ -73,6 +73,22 @@ def test_a_click_naming_its_button_whole_gets_through_as_its_id_alone(page):
     assert patch.events == [] and len(patch.dropped) == 2
 
 
+def test_what_a_page_reports_of_itself_is_dropped_without_a_log_line(page):
+    from bokeh.models import Tooltip
+    from panel.models.layout import Column
+
+    doc, slider, *_ = page
+    sidebar, tip = Column(), Tooltip(content="words")
+    for model in (sidebar, tip):
+        doc.add_root(model)
+    patch = guards.read_patch({"events": [
+        changed(sidebar.id, "scroll_position", 120), changed(tip.id, "visible", False),
+        changed(slider.id, "scroll_position", 5)]}, doc)
+    # Nothing reaches the document, and only the one no page sends is logged.
+    assert patch.events == [] and patch.refused == []
+    assert patch.dropped == [f"'scroll_position' of model {slider.id}"]
+
+
 def test_a_card_opened_gets_through_and_only_a_cards_collapsed(page):
     from panel.models.layout import Card
 
