@@ -474,7 +474,14 @@ class Doors:
             yield _Ledger(self.owners, self.pending)
             return
         me = str(os.getpid())
-        with open(self.path, "a+", encoding="utf-8") as file:
+        try:
+            # Never made here: the room makes the file before it starts its processes,
+            # and removes it as it ends, which a process stopping later must not undo.
+            file = open(self.path, "r+", encoding="utf-8")
+        except FileNotFoundError:  # the room has ended, and this process is stopping
+            yield _Ledger(self.owners, self.pending)
+            return
+        with file:
             fcntl.flock(file, fcntl.LOCK_EX)
             try:
                 file.seek(0)

@@ -244,6 +244,18 @@ def test_a_session_two_processes_hold_counts_once_until_both_have_let_it_go(tmp_
     assert doors.count() == {"a": 1}
 
 
+def test_a_process_stopping_after_its_room_has_ended_does_not_make_its_file_again(tmp_path):
+    path = tmp_path / "doors.json"
+    path.write_text("{}")  # made by the room before its processes start
+    doors = guards.Doors(per_client=2, total=3, path=str(path))
+    doors.admit("a")
+    doors.opened("a", "s1")
+    assert json.loads(path.read_text())[str(os.getpid())]["owners"] == {"s1": "a"}
+    path.unlink()  # the room has ended and removed it; this process's sessions close
+    doors.closed("s1")
+    assert not path.exists() and doors.count() == {}
+
+
 def test_a_value_past_the_apps_own_bounds_goes_to_the_refusal_handler(page):
     doc, slider, *_ = page
     takes = lambda model, attr, value: value <= 5  # noqa: E731
