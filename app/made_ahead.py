@@ -78,6 +78,11 @@ class MadeAhead(Generic[Page]):
         return True
 
     @property
+    def make(self) -> Callable[[dict[str, str]], Page]:
+        """What makes a link's page, ahead or when asked."""
+        return self._make
+
+    @property
     def held(self) -> bool:
         """Whether a page made ahead is waiting for its tab."""
         return self._held is not None

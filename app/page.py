@@ -16,6 +16,7 @@ from typing import Any
 import panel as pn
 import param
 from bokeh.document import Document
+from panel.io.state import set_curdoc
 
 from . import serving
 from .a11y import PICTURES_CLASS, Access
@@ -567,5 +568,19 @@ def bind_page(page: pn.Column) -> pn.Column:
     return page
 
 
+def make_page_apart(query: dict[str, str]) -> pn.Column:
+    """:func:`make_page` with a document of no session as Panel's current one, on the
+    build worker ahead of its tab as for a session being built.
+
+    With none current, Panel reads Bokeh's, which the event loop's thread sets and
+    unsets as it runs a session's callbacks: a page made ahead then read one session's
+    document in one step and none in the next (``AttributeError: 'NoneType' object has
+    no attribute 'session_context'``, now and then, in Panel's own reading of the
+    link's arguments). Made with one of its own, the page reads the same in every step,
+    and nothing of any session."""
+    with set_curdoc(Document()):
+        return make_page(query)
+
+
 #: The page made ahead of its tab, on the build worker (``app.made_ahead``).
-AHEAD = MadeAhead(make_page)
+AHEAD = MadeAhead(make_page_apart)

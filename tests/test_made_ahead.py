@@ -68,3 +68,35 @@ def test_a_page_made_ahead_too_slowly_is_shown_once_then_made_when_asked():
     assert ahead.refill()  # the default link: nothing known of its time yet
     assert ahead.page({})[1]
     assert not ahead.refill()
+
+
+def test_the_explorers_page_is_made_with_a_document_of_no_session_current(monkeypatch):
+    """On the build worker no session's document is current, and Panel then reads
+    Bokeh's, which the event loop's thread sets and unsets meanwhile: a page made ahead
+    once read a session's document in one step and none in the next. It is made with a
+    document of its own current, Bokeh's global one left alone."""
+    import panel as pn
+    from bokeh.document import Document
+    from bokeh.io.doc import curdoc, set_curdoc
+
+    from app import page, serving
+
+    real = page.make_page
+    seen = []
+
+    def make(query, *args, **kwargs):
+        seen.append((pn.state.curdoc, serving.session_document()))
+        return real(query, *args, **kwargs)
+
+    monkeypatch.setattr(page, "make_page", make)
+    loop_doc = Document()  # as the event loop's thread sets Bokeh's current document
+    before = curdoc()
+    set_curdoc(loop_doc)
+    try:
+        made, was_ahead = MadeAhead(page.AHEAD.make).page({"m": "6", "layers": "20"})
+    finally:
+        set_curdoc(before)
+    assert not was_ahead and made.explorer.good["m"] == 6
+    (current, session), = seen
+    assert isinstance(current, Document) and current is not loop_doc and session is None
+    assert pn.state.curdoc is None  # nothing is left current after it
