@@ -38,6 +38,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import panel as pn
+from bokeh.core.property.descriptors import UnsetValueError
 from bokeh.document import Document
 from bokeh.events import DocumentReady
 from bokeh.model import Model
@@ -306,6 +307,12 @@ def attach(explorer: Explorer, page: pn.viewable.Viewable | None = None,
 
 
 def resend(model: Model, attr: str) -> None:
-    """Send the server's value of ``model.attr`` to the browser again (it holds another)."""
-    value = getattr(model, attr)
+    """Send the server's value of ``model.attr`` to the browser again (it holds another).
+    A property of which only the page sets values (a box's ``value_throttled``, sent
+    with its typed ``value``) has none on the server: nothing to send; the control's
+    ``value`` is put back."""
+    try:
+        value = getattr(model, attr)
+    except UnsetValueError:
+        return
     model.trigger(attr, value, value)

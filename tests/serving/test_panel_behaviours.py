@@ -86,8 +86,10 @@ def test_a_typed_value_past_a_boxs_bounds_is_refused_in_the_scenes_words(server)
         try:
             client = await Client.open(server)
             box = model_in(await client.document(), "m", "Spinner")
-            await client.patch({"kind": "ModelChanged", "model": {"id": box}, "attr": "value",
-                                "new": 5000})
+            # As the browser sends a typed value: the box's value and its throttled value,
+            # which the server never holds one of.
+            await client.patch(*({"kind": "ModelChanged", "model": {"id": box}, "attr": attr,
+                                  "new": 5000} for attr in ("value", "value_throttled")))
             said = await client.wait_for("Refused", timeout=60)
             client.close()
             return said
@@ -100,4 +102,5 @@ def test_a_typed_value_past_a_boxs_bounds_is_refused_in_the_scenes_words(server)
     assert "m must lie in [1, 1000]; got 5000" in said
     log = server.log()[mark:]
     assert "granpack: refused value = 5000" in log
+    assert "granpack: refused value_throttled = 5000" in log
     assert "Traceback" not in log and "Callback failed" not in log
