@@ -98,8 +98,11 @@ class EditableSlider(pn.viewable.Viewer):
                              stylesheets=sheets)
         # The box beside the slider, not beside the label: a long label ("Internal
         # friction ε (°):") left it too narrow for its value.
-        self.box = Spinner(value=value, step=step, mode="int" if integer else "float",
-                           margin=0, align="center", width=BOX_PX, css_classes=["slider-edit"],
+        # A box of whole numbers takes a fraction typed in too, for the parameter to
+        # refuse in its words ("m must be a whole number"): in Bokeh's "int" mode the
+        # box itself went back to its value and nothing said why.
+        self.box = Spinner(value=value, step=step, mode="float", margin=0, align="center",
+                           width=BOX_PX, css_classes=["slider-edit"],
                            stylesheets=[NUMBER_BOX, SLIDER_BOX, *sheets])
         # The label wraps when longer than its row, its "?" after it (the bulk density's
         # "?" was once pushed out of the silo's row, out of sight).

@@ -234,6 +234,22 @@ def test_a_refused_combination_names_the_limit_and_keeps_the_picture(open_page, 
 
 
 @pytest.mark.browser
+def test_a_fraction_typed_for_a_whole_number_is_refused_in_the_parameters_words(open_page):
+    page = open_page()
+    box = page.locator(".control-m input")
+    box.fill("2.5")
+    box.press("Enter")
+    notice = page.locator(".notice-refused")
+    expect(notice).to_contain_text("m must be a whole number in [1, 1000]; got 2.5",
+                                   use_inner_text=True)
+    expect(page.locator(".control-m input")).to_have_value("10")
+    box.fill("12")  # a whole number is taken as before
+    box.press("Enter")
+    expect(page.locator(".notice-refused")).to_have_count(0)
+    expect(page.locator(".control-m input")).to_have_value("12")
+
+
+@pytest.mark.browser
 def test_a_link_out_of_range_opens_the_nearest_valid_scene_with_a_message(open_page):
     page = open_page("?eps=40&m=0&layers=30")
     notice = page.locator(".notice-refused")
