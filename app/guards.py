@@ -206,7 +206,8 @@ def _read_event(event: object, doc: Document, patch: Patch, takes: Takes | None)
         ref, attr, new = event.get("model"), event.get("attr"), event.get("new")
         model_id = ref.get("id") if isinstance(ref, dict) and set(ref) == {"id"} else None
         model = doc.get_model_by_id(model_id) if isinstance(model_id, str) else None
-        if model is not None and attr in QUIET and QUIET[attr](model):
+        if isinstance(attr, str) and model is not None and attr in QUIET \
+                and QUIET[attr](model):
             return
         if model is None or not isinstance(attr, str) or attr not in ATTRS \
                 or not ATTRS[attr](model):

@@ -87,6 +87,10 @@ def test_what_a_page_reports_of_itself_is_dropped_without_a_log_line(page):
     # Nothing reaches the document, and only the one no page sends is logged.
     assert patch.events == [] and patch.refused == []
     assert patch.dropped == [f"'scroll_position' of model {slider.id}"]
+    # An attribute named by something other than text is dropped, not looked up.
+    patch = guards.read_patch({"events": [changed(sidebar.id, ["scroll_position"], 1),
+                                          changed(tip.id, {"a": 1}, False)]}, doc)
+    assert patch.events == [] and len(patch.dropped) == 2
 
 
 def test_a_card_opened_gets_through_and_only_a_cards_collapsed(page):
