@@ -23,8 +23,10 @@ MAX_DRAWN_COST = 500_000
 #: A million grain weights on each top grain: far beyond any load worth drawing, and
 #: inside the model's 1e12 N for every column the explorer draws.
 MAX_MAGNITUDE = 1e6
-#: Column2D's own bound on the seed of its radius draw.
-MAX_SEED = 2**63 - 1
+#: The largest whole number a browser holds exactly (JavaScript's safe integers): a
+#: larger seed would be shown in its box, and sent back, rounded. Column2D itself takes
+#: up to 2**63 - 1.
+MAX_SEED = 2**53 - 1
 #: Containers up to 1000 mean grain radii (granpack's own bound on R / r_a); the
 #: experiments span about 7 to 35.
 MAX_R_RATIO = 1000.0
@@ -49,7 +51,7 @@ MAX_DEM_DISCS = 1000
 #: Seconds of a DEM run at MAX_DEM_DISCS on two busy cores, about (messages quote it).
 MAX_DEM_SECONDS = 30
 #: Characters of one value in a link, at most: the longest a scene needs is a seed of
-#: 19 digits; a longer value is refused, never read.
+#: 16 digits; a longer value is refused, never read.
 MAX_LINK_CHARS = 32
 #: The 3-D DEM of Fig. 7 for a served room: a cylinder of at most this many spheres,
 #: poured about DEM3D_DEPTH diameters deep (``grains.dem3d_spheres``), of grains at

@@ -148,6 +148,15 @@ class EditableSlider(pn.viewable.Viewer):
         return self.layout
 
 
+class WholeNumberBox(pn.widgets.FloatInput):
+    """A number box for a whole-number parameter (the seed) that sends a typed fraction
+    on, for the parameter to refuse in its words ("seed must be a whole number"): Panel's
+    ``IntInput`` is Bokeh's "int" mode, where the box itself went back to its value and
+    nothing said why. The message guard refuses a fraction before the box holds it."""
+
+    step = param.Number(default=1)
+
+
 def control(owner: param.Parameterized, name: str) -> pn.widgets.Widget | EditableSlider:
     """The control of parameter ``name`` of ``owner``, showing its value; its help
     (:data:`app.about.HELP`) opens on demand, as a tooltip."""
@@ -173,7 +182,7 @@ def control(owner: param.Parameterized, name: str) -> pn.widgets.Widget | Editab
     # No bounds of the box's own: the parameter refuses, in its words (ControlGuard).
     # No label either: the page puts it above the box with its help (app.helptip).
     common["stylesheets"] = [*common["stylesheets"], NUMBER_BOX]
-    return pn.widgets.IntInput(value=value, **common)
+    return WholeNumberBox(value=value, **common)
 
 
 def parts(widget: pn.widgets.Widget | EditableSlider) -> list[pn.widgets.Widget | Model]:

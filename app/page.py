@@ -28,6 +28,7 @@ from .controls import (
     HELP_ABOVE,
     PROJECTOR_CSS,
     SILO_CONTROLS,
+    WholeNumberBox,
     control,
     guard,
     link,
@@ -185,12 +186,12 @@ def _linked_control(explorer: Explorer, widgets: dict[str, pn.widgets.Widget],
         words = help_text(name)
         return widget if words is None else pn.Row(widget, help_pane(words, widget.label),
                                                    sizing_mode="stretch_width")
-    if not isinstance(widget, pn.widgets.RadioButtonGroup | pn.widgets.IntInput):
+    if not isinstance(widget, pn.widgets.RadioButtonGroup | WholeNumberBox):
         return widget
     # Its help on demand beside the label, not under the buttons; a number box's label
     # with it, in place of the box's own, whose "?" opened on hover only.
     words = help_text(name) or type(explorer.owner(name)).param[name].doc
-    box = isinstance(widget, pn.widgets.IntInput)
+    box = isinstance(widget, WholeNumberBox)
     label = label_pane(widget_label(explorer, name) + (":" if box else ""), words,
                        bold=not box, above=name in HELP_ABOVE, margin=(4, 0, 0, 10),
                        sizing_mode="stretch_width")

@@ -108,6 +108,12 @@ def fmt(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
+def _bound(value: float) -> str:
+    """A bound as a range shows it: a whole number in full (the seed's 9007199254740991,
+    not 9.0072e+15, which reads as a bound the seed may pass), else 1e+06 or 0.5."""
+    return str(value) if isinstance(value, int) else f"{value:g}"
+
+
 class Bounded(param.Parameterized):
     """Parameters refused outside their bounds with a message naming the valid range."""
 
@@ -129,7 +135,7 @@ class Bounded(param.Parameterized):
             return "true or false"
         lo, hi = p.bounds
         inc_lo, inc_hi = p.inclusive_bounds
-        text = f"{'[' if inc_lo else '('}{lo:g}, {'∞' if hi is None else f'{hi:g}'}" \
+        text = f"{'[' if inc_lo else '('}{_bound(lo)}, {'∞' if hi is None else _bound(hi)}" \
             f"{']' if inc_hi and hi is not None else ')'}"
         unit = cls.units.get(name)
         return f"{text} {unit}" if unit else text

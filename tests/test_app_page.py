@@ -173,6 +173,7 @@ def _model(doc: Document, name: str, kind: str) -> object:
     ("m", "Spinner", 5000, "m must lie in [1, 1000]"),
     ("phi", "Slider", float("nan"), "phi must be a finite number"),
     ("seed", "Spinner", 10**400, "seed must lie in"),
+    ("seed", "Spinner", 7.5, "seed must be a whole number"),
     ("layers", "Spinner", 2.5, "layers must be a whole number"),
 ])
 def test_the_guard_refuses_what_the_scene_refuses_before_any_widget_sees_it(

@@ -81,7 +81,7 @@ def test_a_link_out_of_range_opens_the_nearest_valid_scene():
     assert "m lies outside [1, 1000]; took 1" in note
     assert "layers lies outside [1, 100000]; took 100000" in note
     assert "load is not one of none, uniform, point" in note
-    assert "seed is not a number in [0, 9.22337e+18]; kept 1" in note
+    assert "seed is not a number in [0, 9007199254740991]; kept 1" in note
     # In range each, but more than the explorer draws together: only layers moves back.
     scene, note = scene_from_query({"layers": "1e5", "m": "20"}, refusal)
     assert scene.m == 20 and scene.layers == MAX_DRAWN_CONTACTS // 40

@@ -250,6 +250,30 @@ def test_a_fraction_typed_for_a_whole_number_is_refused_in_the_parameters_words(
 
 
 @pytest.mark.browser
+def test_a_fraction_typed_for_the_seed_is_refused_and_a_whole_one_redraws(open_page):
+    """The seed's box is a number box of its own (not a slider's), folded away."""
+    page = open_page("?spread=0.05&seed=5")
+    page.locator(".more-controls .card-header").first.click()
+    box = page.locator(".control-seed input").first
+    box.wait_for(state="visible")
+    forces = page.evaluate(DATA, "contacts")["force"]
+    box.fill("7.5")
+    box.press("Enter")
+    notice = page.locator(".notice-refused")
+    expect(notice).to_contain_text("seed must be a whole number", use_inner_text=True)
+    expect(notice).to_contain_text("got 7.5", use_inner_text=True)
+    expect(box).to_have_value("5")
+    assert page.evaluate(DATA, "contacts")["force"] == forces  # the picture kept
+    before = page.evaluate(f"() => {STATUS}.redraw[0]")
+    box.fill("8")
+    box.press("Enter")
+    page.wait_for_function(REDRAWN, arg=before)
+    expect(page.locator(".notice-refused")).to_have_count(0)
+    expect(box).to_have_value("8")
+    assert page.evaluate(DATA, "contacts")["force"] != forces  # another packing
+
+
+@pytest.mark.browser
 def test_a_link_out_of_range_opens_the_nearest_valid_scene_with_a_message(open_page):
     page = open_page("?eps=40&m=0&layers=30")
     notice = page.locator(".notice-refused")
