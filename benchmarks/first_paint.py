@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import tempfile
 from pathlib import Path
 
 from playwright.sync_api import Browser, sync_playwright
@@ -33,6 +32,7 @@ from join import BARE_PAGE, CAP  # noqa: E402
 from tests.harness import (  # noqa: E402
     free_port,
     launch_chromium,
+    logs_folder,
     room_command,
     start_served,
     stop_served,
@@ -75,8 +75,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--loads", type=int, default=10)
     parser.add_argument("--query", default="", help="the explorer's link query")
+    parser.add_argument("--keep-logs", action="store_true",
+                        help="keep the servers' logs (kept anyway if the run fails)")
     args = parser.parse_args()
-    folder = Path(tempfile.mkdtemp(prefix="granpack-paint-"))
+    with logs_folder("granpack-paint-", args.keep_logs) as folder:
+        compare(folder, args)
+
+
+def compare(folder: Path, args: argparse.Namespace) -> None:
     (folder / "bare.py").write_text(BARE_PAGE)
     room_port, bare_port = free_port(), free_port()
     # One address opens every load: the room's per-address cap (4) is raised for it.

@@ -28,7 +28,6 @@ import argparse
 import asyncio
 import statistics
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -41,6 +40,7 @@ from app.session_build import BUILD_ON_LOOP_ENV  # noqa: E402
 from tests.harness import (  # noqa: E402
     BokehClient,
     free_port,
+    logs_folder,
     model_in,
     room_command,
     start_served,
@@ -180,8 +180,14 @@ def main() -> None:
     parser.add_argument("--num-procs", type=int, default=1)
     parser.add_argument("--on-loop", action="store_true",
                         help="measure the explorer with its pages built on the loop")
+    parser.add_argument("--keep-logs", action="store_true",
+                        help="keep the servers' logs (kept anyway if the run fails)")
     args = parser.parse_args()
-    folder = Path(tempfile.mkdtemp(prefix="granpack-join-"))
+    with logs_folder("granpack-join-", args.keep_logs) as folder:
+        compare(folder, args)
+
+
+def compare(folder: Path, args: argparse.Namespace) -> None:
     (folder / "bare.py").write_text(BARE_PAGE)
     port, bare_port = free_port(), free_port()
     room = start_served(room_command(port, "--max-per-client", str(CAP), "--max-sessions",

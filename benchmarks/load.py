@@ -37,7 +37,6 @@ import re
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,6 +47,7 @@ sys.path.insert(0, str(ROOT))  # the tests' harness: its server start and Bokeh 
 from tests.harness import (  # noqa: E402
     BokehClient,
     free_port,
+    logs_folder,
     memory_mb,
     model_in,
     panel_serve_command,
@@ -284,8 +284,14 @@ def main() -> None:
                         help="serving processes (the room's --num-procs)")
     parser.add_argument("--threads", type=int, default=0,
                         help="panel serve --num-threads (0: the room command, none)")
+    parser.add_argument("--keep-logs", action="store_true",
+                        help="keep the servers' logs (kept anyway if the run fails)")
     args = parser.parse_args()
-    log = Path(tempfile.mkdtemp(prefix="granpack-load-")) / "server.log"
+    with logs_folder("granpack-load-", args.keep_logs) as folder:
+        measure_rooms(folder / "server.log", args)
+
+
+def measure_rooms(log: Path, args: argparse.Namespace) -> None:
     port = free_port()
     url = f"http://127.0.0.1:{port}/app"
     extra = ["--num-threads", str(args.threads)] if args.threads else []

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,6 +30,7 @@ from tests.harness import (  # noqa: E402
     WAIT_MS,
     free_port,
     launch_chromium,
+    logs_folder,
     panel_serve_command,
     start_served,
     stop_served,
@@ -119,10 +119,16 @@ def main() -> None:
                         help="folder to write the pictures to (default: assets/)")
     parser.add_argument("--full", action="store_true",
                         help="also the phone's whole page, explorer-phone-full.png")
+    parser.add_argument("--keep-logs", action="store_true",
+                        help="keep the servers' logs (kept anyway if the run fails)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
+    with logs_folder("granpack-screenshots-", args.keep_logs) as folder:
+        shoot_served(folder / "server.log", args)
+
+
+def shoot_served(log: Path, args: argparse.Namespace) -> None:
     port = free_port()
-    log = Path(tempfile.mkdtemp(prefix="granpack-screenshots-")) / "server.log"
     server = start_served(panel_serve_command(port), port, log)
     try:
         for path in shoot(f"http://127.0.0.1:{port}/app", args.out, args.full):

@@ -22,10 +22,11 @@ import shutil
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.request
 import uuid
-from collections.abc import Coroutine
+from collections.abc import Coroutine, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Protocol
@@ -110,6 +111,24 @@ def stop_served(process: subprocess.Popen, timeout: float = 30.0) -> None:
     except subprocess.TimeoutExpired:
         process.kill()
         process.wait()
+
+
+@contextlib.contextmanager
+def logs_folder(prefix: str, keep: bool = False) -> Iterator[Path]:
+    """A temporary folder for a benchmark's or script's server logs. It is removed at
+    the end, unless ``keep`` or the run failed: then its path is printed (to stderr), for
+    the logs to be read."""
+    folder = Path(tempfile.mkdtemp(prefix=prefix))
+    try:
+        yield folder
+    except BaseException:
+        keep = True
+        raise
+    finally:
+        if keep:
+            print(f"the servers' logs are in {folder}", file=sys.stderr, flush=True)
+        else:
+            shutil.rmtree(folder, ignore_errors=True)
 
 
 def memory_mb(pid: int, field: str = "VmRSS") -> float:
