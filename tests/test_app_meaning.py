@@ -21,6 +21,7 @@ from app.explorer import Explorer
 from app.page import build_page
 from app.scene import EPS_SLIDER_END, PHI_SLIDER_END, R_RATIO_SLIDER_START, Scene
 from app.solve import Solver, refusal
+from app.views import basecurve
 from app.views.basecurve import HYDROSTATIC, NETWORK, SATURATION
 from granpack.meanfield2d import meanfield_curve, meanfield_saturation
 
@@ -151,8 +152,43 @@ def test_refusals_explain_the_models_words():
 def test_compare_other_loads_without_a_load_says_what_to_do():
     e = Explorer()
     assert e.request("compare", "loads")
-    assert any("choose a uniform or point load" in t
+    assert any("other loads: first put a\nuniform or point load on top" in t
                for t in e.views.basecurve.texts.data["text"])
+
+
+@pytest.mark.parametrize("query", [
+    {"phi": 0.0, "compare": "loads"},  # a straight line through the bottom right corner
+    {"phi": 0.0, "load": "uniform", "magnitude": 20000.0},  # lifted off naught
+    {"phi": 0.0, "layers": 200},  # the curve ends close under the top edge
+    {"m": 5, "layers": 5000, "compare": "loads"},  # levelled off at once
+])
+def test_a_note_on_the_base_curve_lies_clear_of_every_curve_on_a_phones_plot(query):
+    """Every curve sampled at each layer, none of its points falls in the note's box as
+    a phone's plot draws it, from its corner to its widest line and last line."""
+    e = Explorer()
+    for name, value in query.items():
+        assert e.request(name, value)
+    view = e.views.basecurve
+    texts = view.texts.data
+    notes = [k for k, t in enumerate(texts["text"]) if "\n" in t]
+    assert len(notes) == 1, texts["text"]
+    k = notes[0]
+    lines = texts["text"][k].split("\n")
+    frame_w, frame_h = basecurve.SMALLEST_FRAME_PX
+    width = basecurve.NOTE_CHAR_PX * max(map(len, lines)) / frame_w
+    height = basecurve.NOTE_LINE_PX * len(lines) / frame_h
+    x_end = view.x.range.end
+    lo, hi = view.y.range.start, view.y.range.end
+    top = texts["baseline"][k] == "top"
+    assert texts["align"][k] == ("left" if top else "right")
+    x0, x1 = (0.0, width) if top else (1.0 - width, 1.0)
+    y0, y1 = (1.0 - height, 1.0) if top else (0.0, height)
+    for xs, ys in zip(view.curves.data["xs"], view.curves.data["ys"], strict=True):
+        dense = np.linspace(xs[0], xs[-1], 4 * max(len(xs), 100))
+        x = dense / x_end
+        y = (np.interp(dense, xs, ys) - lo) / (hi - lo)
+        inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
+        assert not inside.any(), (query, texts["text"][k])
 
 
 def test_the_axes_do_not_depend_on_what_was_shown_before():

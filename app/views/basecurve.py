@@ -72,6 +72,46 @@ return Number.isFinite(v) ? Math.round(v).toLocaleString("en-US") : "–";
 LEGEND_WIDTH = 190
 #: Labels written on the plot closer than this share of the y axis are pushed apart.
 LABEL_GAP = 0.07
+#: A label's lift above its point, px (Bokeh's y_offset: negative is up).
+LABEL_LIFT = -3.0
+#: A note's gap to the plot's edge, px, and its size: 14 px text, about 7.7 px a
+#: character, lines 1.2 times as tall (Bokeh's). It must fit the smallest plot, a
+#: phone's (about 280 x 220 px).
+NOTE_GAP_PX, NOTE_CHAR_PX, NOTE_LINE_PX = 6.0, 7.7, 16.8
+SMALLEST_FRAME_PX = (280.0, 220.0)
+#: The notes on the plot, each in lines that fit its smallest width.
+NO_SATURATION_NOTE = ("no saturation without", "wall friction (φ = 0)")
+OTHER_LOADS_NOTE = ("other loads: first put a", "uniform or point load on top")
+
+
+def note_corner(curves: Sequence[tuple[np.ndarray, np.ndarray]], x_end: float,
+                y_range: tuple[float, float], lines: Sequence[str]) -> str:
+    """The corner, "bottom" (right) or "top" (left), where a note of ``lines`` lies clear
+    of every curve (each its layers and pressures, Pa) on the smallest plot, whose x
+    runs from 0 to ``x_end`` layers and y over ``y_range``, Pa; "bottom" if neither is.
+
+    Bottom right suits most scenes: with no load on top every curve rises from naught.
+    A load on top lifts them there, and the top left is clear unless they level off
+    high at once."""
+    width = (NOTE_CHAR_PX * max(map(len, lines)) + NOTE_GAP_PX) / SMALLEST_FRAME_PX[0]
+    height = (NOTE_LINE_PX * len(lines) + NOTE_GAP_PX) / SMALLEST_FRAME_PX[1]
+    lo, hi = y_range
+    grid = np.linspace(0.0, 1.0, 401)  # of the plot's width
+    for corner, (x0, x1), (y0, y1) in (("bottom", (1 - width, 1), (0, height)),
+                                      ("top", (0, width), (1 - height, 1))):
+        inside = (grid >= x0) & (grid <= x1)
+        clear = True
+        for xs, ys in curves:
+            y = (np.interp(grid * x_end, xs, ys, left=np.nan, right=np.nan) - lo) / (hi - lo)
+            # A segment between two samples passes the box if its span meets the box's.
+            a, b = y[:-1], y[1:]
+            spans = inside[:-1] & inside[1:] & (np.fmax(a, b) >= y0) & (np.fmin(a, b) <= y1)
+            if spans.any():
+                clear = False
+                break
+        if clear:
+            return corner
+    return "bottom"
 
 
 class BaseCurvePlot(View):
@@ -95,7 +135,8 @@ class BaseCurvePlot(View):
     def __init__(self) -> None:
         self.curves = ColumnDataSource(dict(xs=[], ys=[], label=[], color=[], width=[],
                                             dash=[]), name="curves")
-        self.texts = ColumnDataSource(dict(x=[], y=[], text=[], align=[]), name="curve-labels")
+        self.texts = ColumnDataSource(dict(x=[], y=[], text=[], align=[], baseline=[],
+                                           lift=[]), name="curve-labels")
         self.x = StickyRange("curve-x")
         self.y = StickyRange("curve-y")
         fig = styled_figure("base-curve", "column height (layers)", "base pressure (Pa)",
@@ -109,8 +150,8 @@ class BaseCurvePlot(View):
         fig.add_glyph(self.curves, MultiLine(xs="xs", ys="ys", line_color="color",
                                              line_width="width", line_dash="dash"))
         fig.add_glyph(self.texts, Text(x="x", y="y", text="text", text_align="align",
-                                       text_baseline="bottom", text_font_size="14px",
-                                       text_color="#333333", y_offset=-3))
+                                       text_baseline="baseline", text_font_size="14px",
+                                       text_color="#333333", y_offset="lift"))
         # Each curve's own value under the cursor's column height: a line drawn
         # transparent along the network holds one row per layer, and the tooltip follows
         # its x; the other curves are read from their own source at that row.
@@ -129,7 +170,7 @@ class BaseCurvePlot(View):
         self.legend_pane = pn.pane.HTML("", width=LEGEND_WIDTH, css_classes=["curve-legend"])
         self._named: dict[str, tuple[str, ...]] = {}
         self._low, self._high = 0.0, 1.0  # the curves' own extent, Pa
-        self._texts: dict[str, list] = dict(x=[], y=[], text=[])
+        self._texts: dict[str, list] = dict(x=[], y=[], text=[], baseline=[], lift=[])
         self._ensemble: EnsembleCurve | None = None
 
     def layout(self) -> pn.Column:
@@ -211,10 +252,13 @@ class BaseCurvePlot(View):
             texts["y"] = [*texts["y"], float(ensemble.low[i])]
             texts["text"] = [*texts["text"], f"5-95 % band at the base: {width:,.0f} Pa "
                                               f"({share:.1f} % of the mean)"]
+            texts["baseline"] = [*texts["baseline"], "bottom"]
+            texts["lift"] = [*texts["lift"], LABEL_LIFT]
         # Labels in the left half of the plot start at their point, others end there.
         half = 0.5 * self.x.range.end
         update_source(self.texts, x=f32(texts["x"]), y=f32(texts["y"]), text=texts["text"],
-                      align=["left" if x < half else "right" for x in texts["x"]])
+                      align=["left" if x < half else "right" for x in texts["x"]],
+                      baseline=texts["baseline"], lift=f32(texts["lift"]))
 
     def _clear_ensemble(self) -> None:
         if self._band is not None and self._mean is not None:
@@ -260,17 +304,25 @@ class BaseCurvePlot(View):
         self._low = min(float(np.min(r[2])) for r in fitted)
         self._high = max(float(np.max(r[2])) for r in fitted)
         self.y.fit(self._low, self._high)
-        texts = self._labels(curves, last)
-        if curves.saturation is None:
-            texts.append((last, 0.93 * self.y.range.end,
-                          "no saturation without wall friction (φ = 0)"))
-        else:
-            texts.append((last, curves.saturation, f"saturation {curves.saturation:,.0f} Pa"))
-        if not curves.compare and curves.load == "none" and self._compare_loads:
-            texts.append((last, 0.5 * self.y.range.end,
-                          "other loads: choose a uniform or point load on top first"))
-        self._texts = dict(x=[t[0] for t in texts], y=[t[1] for t in texts],
-                           text=[t[2] for t in texts])
+        texts = [(*label, "bottom", LABEL_LIFT) for label in self._labels(curves, last)]
+        if curves.saturation is not None:
+            texts.append((last, curves.saturation, f"saturation {curves.saturation:,.0f} Pa",
+                          "bottom", LABEL_LIFT))
+        # The notes, in a corner no curve runs through, in lines that fit a phone's
+        # plot: written across the plot, a line ran through them, and on a phone
+        # they were cut at its left edge.
+        lines = [*(NO_SATURATION_NOTE if curves.saturation is None else ()),
+                 *(OTHER_LOADS_NOTE if not curves.compare and curves.load == "none"
+                   and self._compare_loads else ())]
+        if lines:
+            y_range = (self.y.range.start, self.y.range.end)
+            corner = note_corner([(np.asarray(r[1], float), np.asarray(r[2], float))
+                                  for r in rows], end, y_range, lines)
+            texts.append((last, y_range[0], "\n".join(lines), "bottom", -NOTE_GAP_PX)
+                         if corner == "bottom" else
+                         (0.01 * end, y_range[1], "\n".join(lines), "top", NOTE_GAP_PX))
+        self._texts = {key: [t[i] for t in texts]
+                       for i, key in enumerate(("x", "y", "text", "baseline", "lift"))}
         self._band_text(self._ensemble)
 
     #: Whether the scene asks to compare other loads (set by :meth:`draw`).
