@@ -54,14 +54,25 @@ def check_real(
         raise TypeError(
             f"{name} must be a real number in {rng}{suffix}; got {type(value).__name__} {value!r}"
         )
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer past every float (10**400): past every bound too
+        raise ValueError(f"{name} must lie in {rng}{suffix}; got an integer of "
+                         f"{len(str(abs(int(value))))} digits") from None
     if not math.isfinite(x):
         raise ValueError(f"{name} must be a finite number in {rng}{suffix}; got {x}")
     below = x <= lo if lo_open else x < lo
     above = x >= hi if hi_open else x > hi
     if below or above:
-        raise ValueError(f"{name} must lie in {rng}{suffix}; got {x:g}")
+        raise ValueError(f"{name} must lie in {rng}{suffix}; got {shown(x, lo, hi)}")
     return x
+
+
+def shown(x: float, *bounds: float) -> str:
+    """``x`` as a message shows it: 6 significant digits, or all of them where fewer
+    would read as one of ``bounds`` ("eps must be below 30; got 30" for 29.999999999)."""
+    short = f"{x:g}"
+    return repr(x) if any(short == f"{b:g}" and x != b for b in bounds) else short
 
 
 def check_int(name: str, value: object, lo: int, hi: int) -> int:

@@ -22,8 +22,8 @@ from functools import cached_property
 
 import numpy as np
 
-from .checks import ModelLimitError, check_int, check_real
-from .constants import GLASS_DENSITY, STANDARD_GRAVITY
+from .checks import ModelLimitError, check_int, check_real, shown
+from .constants import GLASS_DENSITY, MIN_GRAIN_SIZE, STANDARD_GRAVITY
 
 #: Largest relative radius spread: below 0.5 every pair of neighbouring layers still
 #: meets (r_i + r_{i+1} > r_m); 0.4 keeps stacking angles above 44 degrees.
@@ -54,13 +54,13 @@ def check_limits(theta_min: float, theta_max: float, eps: float, phi: float) -> 
         raise ModelLimitError(
             f"theta + eps must stay below 90 degrees (the supports of a particle become "
             f"parallel); this packing has theta up to {theta_max:.6g} degrees, so eps "
-            f"must be below {90.0 - theta_max:.6g}; got eps = {eps:g}"
+            f"must be below {90.0 - theta_max:.6g}; got eps = {shown(eps, 90.0 - theta_max)}"
         )
     low = theta_min + eps
     if phi >= low - LIMIT_TOLERANCE:
         raise ModelLimitError(
             f"phi must stay below theta + eps = {low:.6g} degrees (else a border particle "
-            f"pulls on its neighbour, eq. 5); got phi = {phi:g}"
+            f"pulls on its neighbour, eq. 5); got phi = {shown(phi, low)}"
         )
 
 
@@ -80,7 +80,7 @@ class Column2D:
         Internal (interparticle) friction angle, degrees, in [0, 90); theta + eps < 90.
     r_m : float, keyword
         Half the distance between neighbouring centres in a layer, m (default 7.5 mm,
-        the paper's example), in (0, 1].
+        the paper's example), in [1e-6, 1].
     spread : float, keyword
         Relative radius range: layer radii are ``r_m (1 - spread u)`` with ``u``
         uniform in [0, 1), one draw per layer; in [0, 0.4]. 0 gives equal radii.
@@ -90,7 +90,7 @@ class Column2D:
         Particle material density, kg/m^3 (default 2500, glass), in (0, 1e5].
     thickness : float or None, keyword
         Disc thickness, m; None (default) takes the nominal diameter 2 r_m, so a disc
-        weighs as a glass cylinder the size of a bead. In (0, 10].
+        weighs as a glass cylinder the size of a bead. In [1e-6, 10].
     g : float, keyword
         Gravitational acceleration, m/s^2 (default 9.81), in [0, 100]. 0 gives the
         weightless column of the paper's eq. (1)-(3).
@@ -114,7 +114,7 @@ class Column2D:
         set_(self, "layers", check_int("layers", self.layers, 1, MAX_LAYERS))
         set_(self, "phi", check_real("phi", self.phi, 0.0, 90.0, hi_open=True, unit="degrees"))
         set_(self, "eps", check_real("eps", self.eps, 0.0, 90.0, hi_open=True, unit="degrees"))
-        set_(self, "r_m", check_real("r_m", self.r_m, 0.0, 1.0, lo_open=True, unit="m"))
+        set_(self, "r_m", check_real("r_m", self.r_m, MIN_GRAIN_SIZE, 1.0, unit="m"))
         set_(self, "spread", check_real("spread", self.spread, 0.0, MAX_SPREAD))
         set_(self, "seed", check_int("seed", self.seed, 0, 2**63 - 1))
         set_(
@@ -126,7 +126,7 @@ class Column2D:
             set_(
                 self,
                 "thickness",
-                check_real("thickness", self.thickness, 0.0, 10.0, lo_open=True, unit="m"),
+                check_real("thickness", self.thickness, MIN_GRAIN_SIZE, 10.0, unit="m"),
             )
         set_(self, "g", check_real("g", self.g, 0.0, 100.0, unit="m/s^2"))
         self.check()

@@ -219,7 +219,12 @@ def k_jaky(eps_deg: float) -> float:
     float
         K, dimensionless, in (0, 1].
     """
-    return 1.0 - math.sin(_check_angle(eps_deg))
+    x = _check_angle(eps_deg)
+    if x < 0.25 * math.pi:  # 1 - sin(x) >= 0.29: nothing cancels (and K(0) is 1 exactly)
+        return 1.0 - math.sin(x)
+    # Near 90 degrees 1 - sin(x) cancels to 0.0 (at 89.9999999), outside (0, 1] and
+    # refused by Janssen; 2 sin^2(pi/4 - x/2) is the same, without the cancellation.
+    return 2.0 * math.sin(0.25 * math.pi - 0.5 * x) ** 2
 
 
 def k_en1991(eps_deg: float) -> float:

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .checks import ModelLimitError, check_int, check_real
-from .constants import GLASS_BULK_DENSITY, STANDARD_GRAVITY
+from .constants import GLASS_BULK_DENSITY, MIN_GRAIN_SIZE, STANDARD_GRAVITY
 from .geometry import Column2D, check_limits
 
 SQRT3 = math.sqrt(3.0)
@@ -76,10 +76,10 @@ def border_rate(R: float, r_a: float, r_m: float, approx: bool = False) -> float
     R : float
         Container radius, m, in (0, 1e3].
     r_a : float
-        Mean particle radius, m, in (0, R).
+        Mean particle radius, m, in [1e-6, R).
     r_m : float
         Mean nominal radius (half the distance between neighbouring centres), m, in
-        (0, 1e3].
+        [1e-6, 1e3].
     approx : bool
         False: the section filling coefficient delta = (R - r_a) / r_m of eq. (18), with
         which eq. (19)-(20) are exact. True: the paper's approximation delta = R / r_m.
@@ -99,8 +99,8 @@ def border_rate(R: float, r_a: float, r_m: float, approx: bool = False) -> float
 
 def _delta(R: float, r_a: float, r_m: float, approx: bool) -> float:
     R = check_real("R", R, 0.0, 1e3, lo_open=True, unit="m")
-    r_a = check_real("r_a", r_a, 0.0, R, lo_open=True, hi_open=True, unit="m")
-    r_m = check_real("r_m", r_m, 0.0, 1e3, lo_open=True, unit="m")
+    r_a = check_real("r_a", r_a, MIN_GRAIN_SIZE, R, hi_open=True, unit="m")
+    r_m = check_real("r_m", r_m, MIN_GRAIN_SIZE, 1e3, unit="m")
     if not isinstance(approx, bool):
         raise TypeError(f"approx must be True or False; got {approx!r}")
     delta = R / r_m if approx else (R - r_a) / r_m
@@ -117,11 +117,11 @@ def narrowest_radius(r_a: float, r_m: float, approx: bool = False) -> float:
     """The smallest container radius eq. (18) accepts, m: delta = sqrt(3).
 
     ``R = r_a + sqrt(3) r_m`` with the exact delta = (R - r_a) / r_m, ``sqrt(3) r_m``
-    with the paper's delta = R / r_m (``approx``); r_a, r_m in m, each in (0, 1e3].
+    with the paper's delta = R / r_m (``approx``); r_a, r_m in m, each in [1e-6, 1e3].
     Narrower containers would have a border rate above 1.
     """
-    r_a = check_real("r_a", r_a, 0.0, 1e3, lo_open=True, unit="m")
-    r_m = check_real("r_m", r_m, 0.0, 1e3, lo_open=True, unit="m")
+    r_a = check_real("r_a", r_a, MIN_GRAIN_SIZE, 1e3, unit="m")
+    r_m = check_real("r_m", r_m, MIN_GRAIN_SIZE, 1e3, unit="m")
     # One ulp wider, so that border_rate accepts the radius returned after rounding.
     return float(np.nextafter((0.0 if approx else r_a) + SQRT3 * r_m, np.inf))
 
@@ -151,7 +151,7 @@ class MeanField3D:
     R : float
         Container radius, m, in (0, 1e3].
     r_a : float
-        Mean particle radius, m, in (0, R).
+        Mean particle radius, m, in [1e-6, R).
     phi, eps : float
         Wall and internal friction angles, degrees (eq. 11).
     theta : float, keyword
@@ -192,7 +192,7 @@ class MeanField3D:
         set_(self, "rho", check_real("rho", self.rho, 0.0, 1e5, lo_open=True, unit="kg/m^3"))
         set_(self, "g", check_real("g", self.g, 0.0, 100.0, lo_open=True, unit="m/s^2"))
         p, q = attenuation(self.theta, self.eps, self.phi)
-        r_m = self.k_r * check_real("r_a", self.r_a, 0.0, 1e3, lo_open=True, unit="m")
+        r_m = self.k_r * check_real("r_a", self.r_a, MIN_GRAIN_SIZE, 1e3, unit="m")
         eta = border_rate(self.R, self.r_a, r_m, self.approx)
         u, v = (float(x) for x in wall_losses(math.radians(theta), math.radians(theta),
                                               math.radians(self.eps), math.radians(self.phi)))
@@ -324,8 +324,20 @@ def saturation_coefficients(p: float, q: float, k_n: float, k_r: float, rho: flo
                             g: float = 9.81, approx: bool = False) -> tuple[float, float]:
     """``(A, B)`` of eq. (20), Pa/m, from p, q (eq. 11), k_n, k_r, rho (kg/m^3), g (m/s^2).
 
-    ``approx=True`` gives the B that goes with the paper's delta = R / r_m.
+    ``p`` and ``q`` lie in (0, 1] (eq. 11; :func:`attenuation` gives them), and p q < 1:
+    1 for both is a column without wall friction, which has no saturation
+    (ModelLimitError). ``k_n`` and ``k_r`` in (0, 100], ``rho`` in (0, 1e5] kg/m^3 and
+    ``g`` in (0, 100] m/s^2, as :class:`MeanField3D` takes them. ``approx=True`` gives
+    the B that goes with the paper's delta = R / r_m.
     """
+    p = check_real("p", p, 0.0, 1.0, lo_open=True)
+    q = check_real("q", q, 0.0, 1.0, lo_open=True)
+    k_n = check_real("k_n", k_n, 0.0, 100.0, lo_open=True)
+    k_r = check_real("k_r", k_r, 0.0, 100.0, lo_open=True)
+    rho = check_real("rho", rho, 0.0, 1e5, lo_open=True, unit="kg/m^3")
+    g = check_real("g", g, 0.0, 100.0, lo_open=True, unit="m/s^2")
+    if not isinstance(approx, bool):
+        raise TypeError(f"approx must be True or False; got {approx!r}")
     return _coefficients(1.0 - p * q, q, k_n, k_r, rho, g, approx)
 
 

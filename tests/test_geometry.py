@@ -55,3 +55,17 @@ def test_the_contact_grid_has_a_cell_centred_on_every_contact():
     assert cell == column.r_m and x + width == (2 * column.m + 1) * column.r_m
     # The rows span from the base layer's centres up to the top layer's.
     assert y == 0.0 == y1.min() and height == y0.max() == column.heights[0]
+
+
+def test_a_refusal_never_shows_a_value_rounded_onto_its_bound() -> None:
+    """Six digits of 29.999999999 read "30", the bound it is refused for being at."""
+    with pytest.raises(ModelLimitError, match=r"must be below 30; got eps = 29\.999999999$"):
+        Column2D(10, 10, 15.0, 29.999999999)
+    with pytest.raises(ValueError, match=r"phi must lie in \[0, 90\) degrees; got 90$"):
+        Column2D(10, 10, 90.0, 15.0)  # a value on its bound is shown as it is
+
+
+def test_an_integer_past_every_float_is_refused_by_its_range() -> None:
+    with pytest.raises(ValueError, match=r"phi must lie in \[0, 90\) degrees; got an "
+                                         r"integer of 401 digits"):
+        Column2D(10, 10, 10**400, 15.0)

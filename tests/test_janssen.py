@@ -186,6 +186,18 @@ def test_k_helpers() -> None:
         janssen_pressure(1.0, D, RHO, MU, k_en1991(eps))  # both are accepted K
 
 
+@pytest.mark.parametrize("eps", [45.0, 80.0, 89.9999999, 90.0 - 1e-12,
+                                 math.nextafter(90.0, 0.0)])
+def test_k_stays_in_its_range_up_to_90_degrees(eps: float) -> None:
+    """K = 1 - sin(eps), formed without cancelling to 0.0 close to 90 degrees: against
+    cos^2 / (1 + sin), the same K in a form that never cancels."""
+    x = math.radians(eps)
+    exact = math.cos(x) ** 2 / (1.0 + math.sin(x))
+    assert 0.0 < k_jaky(eps) <= 1.0 and 0.0 < k_en1991(eps) <= K_MAX
+    assert k_jaky(eps) == pytest.approx(exact, rel=1e-9)
+    janssen_pressure(1.0, D, RHO, MU, k_en1991(eps))  # a K Janssen takes
+
+
 @pytest.mark.parametrize("helper", [k_jaky, k_en1991])
 @pytest.mark.parametrize(
     ("bad", "exc"),

@@ -1,6 +1,7 @@
 """The 3-D mean-field model: eq. (11)-(20), the closed form against the recursion, stability."""
 
 import math
+import re
 
 import mpmath
 import numpy as np
@@ -182,6 +183,23 @@ def test_coefficients_are_eq20():
     assert B == pytest.approx(
         rho * g * k_r / (6 * k_n * (1 - p * q)) * (6 * q - 3 - SQRT3 / k_r), rel=1e-14
     )
+
+
+@pytest.mark.parametrize(("args", "error", "says"), [
+    ((-5.0, 0.9, 0.6, 1.2, 1500.0), ValueError, "p must lie in (0, 1]"),
+    ((0.9, 1.5, 0.6, 1.2, 1500.0), ValueError, "q must lie in (0, 1]"),
+    ((0.9, 0.9, 0.0, 1.2, 1500.0), ValueError, "k_n must lie in (0, 100]"),
+    ((0.9, 0.9, 0.6, 0.0, 1500.0), ValueError, "k_r must lie in (0, 100]"),
+    ((0.9, 0.9, 0.6, 1.2, -1500.0), ValueError, "rho must lie in (0, 100000] kg/m^3"),
+    ((0.9, 0.9, 0.6, 1.2, 1500.0, 0.0), ValueError, "g must lie in (0, 100] m/s^2"),
+    ((math.nan, 0.9, 0.6, 1.2, 1500.0), ValueError, "p must be a finite number"),
+    (("a", 0.9, 0.6, 1.2, 1500.0), TypeError, "p must be a real number"),
+    ((0.9, 0.9, 0.6, 1.2, 1500.0, 9.81, "x"), TypeError, "approx must be True or False"),
+    ((1.0, 1.0, 0.6, 1.2, 1500.0), ModelLimitError, "no saturation"),
+])
+def test_coefficients_refuse_what_the_model_does_not_take(args, error, says):
+    with pytest.raises(error, match=re.escape(says)):
+        saturation_coefficients(*args)
 
 
 def test_sign_of_B_follows_friction_and_stacking():
