@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .checks import check_int, check_real
-from .constants import GLASS_DENSITY, STANDARD_GRAVITY
+from .constants import GLASS_DENSITY, MIN_GRAIN_SIZE, STANDARD_GRAVITY
 from .meanfield import MeanField3D
 
 #: Largest relative radius spread: radii lie in r_a [1 - spread, 1 + spread].
@@ -35,7 +35,7 @@ class Cylinder:
     R : float
         Container radius, m, in (0, 1].
     r_a : float
-        Mean sphere radius, m, in (0, R / 2]: R / r_a at least ``MIN_RATIO``.
+        Mean sphere radius, m, in [1e-6, R / 2]: R / r_a at least ``MIN_RATIO``.
     phi : float
         Wall friction angle, degrees, in [0, 90): grain-wall Coulomb coefficient tan(phi).
     eps : float
@@ -67,8 +67,8 @@ class Cylinder:
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         set_(self, "R", check_real("R", self.R, 0.0, 1.0, lo_open=True, unit="m"))
-        set_(self, "r_a", check_real("r_a", self.r_a, 0.0, self.R / MIN_RATIO, lo_open=True,
-                                     unit="m (at most R / 2)"))
+        set_(self, "r_a", check_real("r_a", self.r_a, MIN_GRAIN_SIZE,
+                                     self.R / MIN_RATIO, unit="m (at most R / 2)"))
         set_(self, "phi", check_real("phi", self.phi, 0.0, 90.0, hi_open=True, unit="degrees"))
         set_(self, "eps", check_real("eps", self.eps, 0.0, 90.0, hi_open=True, unit="degrees"))
         set_(self, "spheres", check_int("spheres", self.spheres, 1, MAX_SPHERES))

@@ -131,8 +131,10 @@ class Network2D:
 
     @property
     def base_pressure(self) -> np.ndarray:
-        """Mean pressure on the base of a column that deep, Pa: vertical load / base area."""
-        return self.vertical_load / self.column.base_area
+        """Mean pressure on the base of a column that deep, Pa: vertical load / base area
+        (ModelLimitError past double precision, which only tension reaches)."""
+        return sweep.base_pressure(self.vertical_load, self.column.base_area,
+                                   self.tension.any(axis=1))
 
     def with_top_load(self, top_load: float) -> Network2D:
         """The same column under another total top load, N, without a new solve."""
@@ -203,8 +205,10 @@ class BaseCurve:
 
     @property
     def base_pressure(self) -> np.ndarray:
-        """Base pressure of a column that deep, Pa: vertical load / base area."""
-        return self.vertical_load / self.column.base_area
+        """Base pressure of a column that deep, Pa: vertical load / base area
+        (ModelLimitError past double precision, which only tension reaches)."""
+        return sweep.base_pressure(self.vertical_load, self.column.base_area,
+                                   self.tension_rows)
 
 
 def base_curve(column: Column2D, load: str = "none", top_load: float = 0.0) -> BaseCurve:

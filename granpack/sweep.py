@@ -201,8 +201,10 @@ def run(column, radii: np.ndarray, top: np.ndarray, gravity: np.ndarray,
     return out
 
 
-def overflow_error(layer: int, tension: np.ndarray, prefix: str = "") -> ModelLimitError:
-    """The refusal for contact forces beyond double precision from ``layer`` (0-based) on.
+def overflow_error(layer: int, tension: np.ndarray, prefix: str = "",
+                   what: str = "the contact forces exceed", unit: str = "N") -> ModelLimitError:
+    """The refusal for contact forces (or ``what``, in ``unit``) beyond double precision
+    from ``layer`` (0-based) on.
 
     They only get there through tensile contacts, whose forces can grow without bound
     layer after layer; ``tension`` (rows from the top) marks the rows holding one.
@@ -211,6 +213,20 @@ def overflow_error(layer: int, tension: np.ndarray, prefix: str = "") -> ModelLi
     where = (f"; contacts pull from layer {int(np.argmax(pulled)) + 1} on, where a "
              f"cohesionless packing would open" if pulled.any() else "")
     return ModelLimitError(
-        f"{prefix}the contact forces exceed double precision (1.8e308 N) at layer "
+        f"{prefix}{what} double precision (1.8e308 {unit}) at layer "
         f"{layer + 1}{where}: tension grows without bound there, past what the model can hold"
     )
+
+
+def base_pressure(load: np.ndarray, area: float, tension: np.ndarray) -> np.ndarray:
+    """``load / area``, Pa (loads in N by layer, last axis; area in m^2), refused
+    (ModelLimitError) where it passes double precision: a force of 1e307 N, still
+    finite, over a base of 5e-3 m^2 is. ``tension`` marks the rows holding a tensile
+    contact, as for :func:`overflow_error`."""
+    with np.errstate(over="ignore"):
+        p = np.asarray(load) / area
+    if not np.isfinite(p).all():
+        rows = np.isfinite(p).reshape(-1, p.shape[-1]).all(axis=0)
+        raise overflow_error(int(np.argmin(rows)), tension, what="the base pressure exceeds",
+                             unit="Pa")
+    return p

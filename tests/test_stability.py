@@ -294,6 +294,38 @@ def test_tension_growing_past_double_precision_is_refused_not_returned_as_inf():
         solve_ensemble(column, 2, "point", 10.0)
 
 
+def test_forces_still_finite_whose_base_pressure_is_not_are_refused():
+    """Refusal: about 1e307 N, a finite force, over a base of 5e-3 m^2 is past 1.8e308 Pa:
+    each solver's base pressure refuses, naming the layer, where it returned inf."""
+    column = Column2D(20, 7086, 15.0, 30.0, spread=0.4)
+    network, curve, ensemble = (solve_network(column), base_curve(column),
+                                solve_ensemble(column, 1))
+    assert np.isfinite(network.vertical_load).all() and np.isfinite(curve.vertical_load).all()
+    assert network.vertical_load.max() > np.finfo(float).max * column.base_area
+    for solved in (network, curve, ensemble):
+        with pytest.raises(ModelLimitError, match=r"the base pressure exceeds double "
+                                                  r"precision \(1\.8e308 Pa\) at layer \d+; "
+                                                  r"contacts pull from layer \d+ on"):
+            _ = solved.base_pressure
+    # Above that layer the pressure is what the load gives.
+    rows = 7000
+    shallow = solve_network(Column2D(20, rows, 15.0, 30.0, spread=0.4))
+    np.testing.assert_array_equal(shallow.base_pressure,
+                                  network.vertical_load[:rows] / column.base_area)
+
+
+@pytest.mark.parametrize("r_m", [1e-300, 1e-160, 9.99e-7])
+def test_grains_below_a_micrometre_are_refused_where_their_weights_would_underflow(r_m):
+    """At r_m = 1e-160 m a grain's weight is 0.0 and the base pressure 0 (silently); at
+    1e-300 m the base area too, and the pressure nan. A micrometre is the floor."""
+    with pytest.raises(ValueError, match=r"r_m must lie in \[1e-06, 1\] m"):
+        Column2D(3, 5, 15.0, 15.0, r_m=r_m)
+    with pytest.raises(ValueError, match=r"r_a must lie in \[1e-06, "):
+        MeanField3D(1e-200 if r_m < 1e-100 else 1e-5, r_m, 15.0, 15.0)
+    smallest = solve_network(Column2D(3, 5, 15.0, 15.0, r_m=1e-6)).base_pressure
+    assert np.all(np.isfinite(smallest)) and np.all(smallest > 0.0)
+
+
 def test_a_new_top_load_that_overflows_is_refused():
     """Refusal: a solved column whose forces are finite but within 1e12 of the largest
     double cannot take a top load of 1e12 N; a moderate one it can."""
