@@ -330,6 +330,11 @@ def _frozen(values: np.ndarray) -> np.ndarray:
     return arr
 
 
+#: Residuals up to this size keep their squares, and sums of many, inside double
+#: precision (1.8e308).
+_SQUARES_SAFE = 1e100
+
+
 def least_squares_fit(kind: str, residual: Callable[[np.ndarray], np.ndarray],
                    names: tuple[str, ...], start: dict[str, float],
                    box: dict[str, tuple[float, float]], x: np.ndarray, data: np.ndarray,
@@ -339,17 +344,26 @@ def least_squares_fit(kind: str, residual: Callable[[np.ndarray], np.ndarray],
     hi = np.array([box[n][1] for n in names])
     x0 = np.clip([start[n] for n in names], lo, hi)
     calls = [0]
+    # Residuals in the data's own scale where their squares would leave double precision:
+    # of data near 1e200 they overflowed the cost to inf, which trf took for converged at
+    # its start, and the rms to inf. The standard errors do not change with it (J and the
+    # residuals scale alike); elsewhere the scale is 1, for trf's gradient tolerance is
+    # absolute and stopped sooner on a rescaled problem.
+    largest = max(float(np.max(np.abs(data), initial=0.0)),
+                  float(np.max(np.abs(residual(x0)), initial=0.0)))
+    scale = largest if _SQUARES_SAFE < largest < math.inf else 1.0
 
     def counted(x: np.ndarray) -> np.ndarray:
         calls[0] += 1
-        return residual(x)
+        return residual(x) / scale
 
     res = least_squares(counted, x0, bounds=(lo, hi), method="trf", jac="3-point",
                         x_scale="jac",
                         ftol=_TOL, xtol=_TOL, gtol=_TOL)
     fitted = model(res.x)
-    fun = np.asarray(res.fun, dtype=float)
-    stderr, corr, undetermined = _errors(np.atleast_2d(res.jac), fun, names)
+    scaled = np.asarray(res.fun, dtype=float)
+    fun = scaled * scale
+    stderr, corr, undetermined = _errors(np.atleast_2d(res.jac), scaled, names)
     # trf keeps its iterates strictly inside the box: an optimum on a bound comes back a
     # hair inside it, so "on a bound" is within _BOUND_RTOL of the box's width.
     near = np.minimum(res.x - lo, hi - res.x) <= _BOUND_RTOL * (hi - lo)
@@ -375,7 +389,7 @@ def least_squares_fit(kind: str, residual: Callable[[np.ndarray], np.ndarray],
         data=_frozen(data),
         curve=_frozen(data + fun),
         residuals=_frozen(fun),
-        rms=float(math.sqrt(np.mean(fun**2))),
+        rms=scale * float(math.sqrt(np.mean(scaled**2))),
         unit=unit,
         model=fitted,
         success=bool(res.success),

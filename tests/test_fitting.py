@@ -380,3 +380,13 @@ def test_janssen_fit_refuses_bad_input(kwargs: dict, exc: type, pattern: str) ->
     z, p = args.pop("depth"), args.pop("pressure")
     with pytest.raises(exc, match=pattern):
         fit_janssen(z, p, **args)
+
+
+def test_data_far_past_any_model_curve_keep_a_finite_rms_and_say_why_nothing_moved():
+    """Loads of 1e200 N: their squared residuals overflowed the cost to inf, the fit
+    stopped where it started and gave rms = inf. The rms is now the misfit itself."""
+    column = Column2D(10, 60, 15.0, 15.0)
+    fit = fit_network(range(1, 61), [1e200] * 60, column)
+    assert math.isfinite(fit.rms) and fit.rms == pytest.approx(1e200, rel=1e-12)
+    assert np.all(np.isfinite(fit.residuals))
+    assert any("does not change with phi" in note for note in fit.notes)
