@@ -118,13 +118,20 @@ def _select_rows(rows: object, n: int) -> np.ndarray:
     return idx
 
 
+def _scale(forces: np.ndarray) -> float:
+    """The largest magnitude of ``forces`` (1 if all are 0): sums are formed over forces
+    divided by it, for a sum of forces near 1.8e308 N overflowed to inf, and every f to 0."""
+    return float(np.max(np.abs(forces), initial=0.0)) or 1.0
+
+
 def _layered(forces: np.ndarray, rows: object) -> tuple[np.ndarray, int]:
     """f of a (K, rows, contacts) array, each row of each packing over its own mean."""
     if forces.shape[-1] == 0 or forces.shape[-2] == 0 or forces.shape[0] == 0:
         raise ValueError(f"source must hold at least one row of contacts; got shape "
                          f"{forces.shape}")
     sel = forces[:, _select_rows(rows, forces.shape[1]), :]
-    mean = sel.mean(axis=-1, keepdims=True)
+    scale = _scale(sel)
+    mean = (sel / scale).mean(axis=-1, keepdims=True) * scale
     bad = np.argwhere(mean[..., 0] <= 0.0)
     if bad.size:
         k, r = (int(v) for v in bad[0])
@@ -173,28 +180,28 @@ def _dem(contacts: Mapping, band: float | None) -> tuple[np.ndarray, int, str]:
     else:
         width = check_real("band", band, 0.0, 1e3, lo_open=True, unit="m")
     span = float(height.max() - height.min())
+    scale = _scale(force)
     if width == 0.0 or span < SHALLOW_BANDS * width:
-        mean = float(force.mean())
+        mean = float((force / scale).mean()) * scale
         if mean <= 0.0:
             raise ValueError(f"the grain-grain contacts have a mean normal force of "
                              f"{mean:g} N; f = F / <F> needs a positive mean")
         return force / mean, 1, "global"
-    count = int(span // width)
-    index = np.minimum(((height - height.min()) // width).astype(np.int64), count - 1)
-    total = np.bincount(index, weights=force, minlength=count)
-    number = np.bincount(index, minlength=count)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        mean = total / number
-    used = number > 0
-    bad = np.flatnonzero(used & ~(mean > 0.0))
+    # Band numbers as floats, and only the bands that hold a contact counted: a band of
+    # 1e-9 m over a metre's column made a billion empty bands (2 GB), 1e-300 m overflowed.
+    last = span // width - 1.0
+    band_of = np.minimum((height - height.min()) // width, last)
+    bands, index = np.unique(band_of, return_inverse=True)
+    mean = np.bincount(index, weights=force / scale) / np.bincount(index) * scale
+    bad = np.flatnonzero(~(mean > 0.0))
     if bad.size:
         b = int(bad[0])
-        lo = height.min() + b * width
+        lo = height.min() + float(bands[b]) * width
         raise ValueError(
             f"the band {lo:g} .. {lo + width:g} m has a mean normal force of {mean[b]:g} N; "
             f"f = F / <F> needs a positive mean in every band (give a wider band)"
         )
-    return force / mean[index], int(used.sum()), "band"
+    return force / mean[index], int(bands.size), "band"
 
 
 def force_distribution(

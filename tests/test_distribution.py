@@ -312,3 +312,27 @@ def test_a_dem_run_is_taken_as_granpack_dem_makes_it() -> None:
     same = force_distribution(FakeRun({k: c[k] for k in ("normal", "y0", "y1", "kind")}))
     np.testing.assert_array_equal(d.f, same.f)
     assert np.all(d.f >= 0.0) and d.tension == 0  # rigid contacts only push
+
+
+@pytest.mark.parametrize("band", [1e-9, 1e-300])
+def test_a_band_far_finer_than_a_grain_puts_each_height_in_a_band_of_its_own(band) -> None:
+    """Only the bands that hold a contact are counted: a billion empty ones took 2 GB,
+    and at 1e-300 m their count overflowed."""
+    run = dem_run(30)
+    d = force_distribution(run, band=band)
+    grain = run.contacts["kind"] == GRAIN_GRAIN
+    height = 0.5 * (run.contacts["y0"][grain] + run.contacts["y1"][grain])
+    assert d.normalisation == "band" and d.groups == np.unique(height).size
+    for h in np.unique(height):
+        assert d.f[height == h].mean() == pytest.approx(1.0, rel=1e-12)
+
+
+def test_forces_near_the_largest_double_keep_their_mean() -> None:
+    """Four forces of 1e308 N sum past 1.8e308: the mean was inf, and every f 0."""
+    d = force_distribution(np.full((2, 4), 1e308))
+    assert d.mean == 1.0 and d.spread == 0.0
+    np.testing.assert_array_equal(d.f, 1.0)
+    run = dem_run(30)
+    run.contacts["normal"] = run.contacts["normal"] * (1e308 / run.contacts["normal"].max())
+    big = force_distribution(run)
+    np.testing.assert_allclose(big.f, force_distribution(dem_run(30)).f, rtol=1e-12)
