@@ -155,7 +155,8 @@ class MeanField3D:
     phi, eps : float
         Wall and internal friction angles, degrees (eq. 11).
     theta : float, keyword
-        Mean stacking angle, degrees, in (0, 90); default 60 (equal discs).
+        Mean stacking angle, degrees, in (0, 90); default 60 (equal discs). Without
+        ``k_n``, at least 0.2865 degrees, where k_n = 1 / (2 sin theta) reaches 100.
     k_r : float, keyword
         r_m / r_a, the nominal over the mean radius (eq. 20), in (0, 100]; default 1.
     k_n : float or None, keyword
@@ -187,7 +188,13 @@ class MeanField3D:
         theta = check_real("theta", self.theta, 0.0, 90.0, lo_open=True, hi_open=True,
                            unit="degrees")
         if self.k_n is None:
-            set_(self, "k_n", 0.5 / math.sin(math.radians(theta)))
+            k_n = 0.5 / math.sin(math.radians(theta))
+            if k_n > 100.0:  # the bound of k_n below, in the words of what was given
+                raise ValueError(
+                    f"theta must be at least {math.degrees(math.asin(0.005)):.4g} degrees "
+                    f"when k_n is taken from it (k_n = 1 / (2 sin theta) in (0, 100]); "
+                    f"got theta = {theta:g}; give k_n to stack flatter")
+            set_(self, "k_n", k_n)
         set_(self, "k_n", check_real("k_n", self.k_n, 0.0, 100.0, lo_open=True))
         set_(self, "rho", check_real("rho", self.rho, 0.0, 1e5, lo_open=True, unit="kg/m^3"))
         set_(self, "g", check_real("g", self.g, 0.0, 100.0, lo_open=True, unit="m/s^2"))

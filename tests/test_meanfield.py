@@ -260,3 +260,13 @@ def test_2d_meanfield_saturation_is_its_curves_limit_and_near_the_network():
     # The mean field spreads the load evenly; the network does not, but lands near it.
     network = solve_network(column).vertical_load[-1]
     assert network == pytest.approx(curve[-1], rel=0.1)
+
+
+def test_a_flat_stacking_is_refused_in_the_words_of_theta_when_k_n_comes_from_it():
+    """k_n = 1 / (2 sin theta) passes its bound of 100 below 0.2865 degrees: the error
+    named k_n, which the caller never gave."""
+    with pytest.raises(ValueError, match=r"theta must be at least 0\.2865 degrees when k_n "
+                                         r"is taken from it .*got theta = 0\.2"):
+        MeanField3D(0.05, 1.5e-3, 0.1, 15.0, theta=0.2)
+    assert MeanField3D(0.05, 1.5e-3, 0.1, 15.0, theta=0.2865).k_n <= 100.0
+    assert MeanField3D(0.05, 1.5e-3, 0.1, 15.0, theta=0.2, k_n=1.0).k_n == 1.0
