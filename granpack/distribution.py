@@ -36,6 +36,7 @@ from scipy.special import erfcx
 
 from .checks import check_array, check_int, check_real
 from .contactkinds import GRAIN_GRAIN, KINDS, check_kinds
+from .ensemble import Ensemble
 from .network import Network2D
 
 if TYPE_CHECKING:  # granpack.dem needs pymunk, which P(f) of a network does not
@@ -205,7 +206,7 @@ def _dem(contacts: Mapping, band: float | None) -> tuple[np.ndarray, int, str]:
 
 
 def force_distribution(
-    source: Network2D | npt.ArrayLike | DemRun,
+    source: Network2D | Ensemble | npt.ArrayLike | DemRun,
     *,
     rows: slice | npt.ArrayLike | None = None,
     bins: int | npt.ArrayLike = DEFAULT_BINS,
@@ -220,6 +221,8 @@ def force_distribution(
           divided by its own mean;
         - an array of forces, N, (rows, contacts), or (K, rows, contacts) for K packings
           (an ensemble): each row of each packing over its own mean;
+        - an :class:`~granpack.ensemble.Ensemble`: the forces of every row it kept
+          (``solve_ensemble(..., keep_rows=...)``), ``kept_forces``, as such an array;
         - a :class:`~granpack.dem.DemRun` as ``granpack.dem.simulate`` makes it (or any
           object whose ``contacts`` is a mapping of the same 1-D arrays: ``normal`` (N),
           ``y0``, ``y1`` (heights of the two centres, m) and ``kind``, the integer codes
@@ -262,7 +265,16 @@ def force_distribution(
         if band is not None:
             raise ValueError("band applies to a DEM run only; the rows of a network or an "
                              "array are normalised each by its own mean")
-        forces = source.forces if isinstance(source, Network2D) else source
+        if isinstance(source, Ensemble):
+            if rows is not None:
+                raise ValueError("rows must be None for an ensemble: it holds the rows it "
+                                 "kept (solve_ensemble's keep_rows chooses them)")
+            if source.kept_forces.shape[1] == 0:
+                raise ValueError("the ensemble kept no row's forces: solve it with "
+                                 "keep_rows, e.g. solve_ensemble(column, K, keep_rows=[10])")
+            forces, rows = source.kept_forces, slice(None)  # every row it kept
+        else:
+            forces = source.forces if isinstance(source, Network2D) else source
         arr = check_array("source", forces, unit="N")
         if arr.ndim not in (2, 3):
             raise ValueError(f"source must be forces of shape (rows, contacts) or (K, rows, "

@@ -19,6 +19,7 @@ from granpack.distribution import (
     mueth_jaeger_nagel,
     q_model,
 )
+from granpack.ensemble import solve_ensemble
 from granpack.geometry import Column2D
 from granpack.network import solve_network
 
@@ -336,3 +337,17 @@ def test_forces_near_the_largest_double_keep_their_mean() -> None:
     run.contacts["normal"] = run.contacts["normal"] * (1e308 / run.contacts["normal"].max())
     big = force_distribution(run)
     np.testing.assert_allclose(big.f, force_distribution(dem_run(30)).f, rtol=1e-12)
+
+
+def test_an_ensemble_gives_the_distribution_of_every_row_it_kept() -> None:
+    """As the README says: P(f) of a network, an ensemble or a DEM run."""
+    column = Column2D(10, 40, 15.0, 15.0, spread=0.1)
+    ensemble = solve_ensemble(column, 4, keep_rows=[20, 30])
+    d = force_distribution(ensemble)
+    assert d.contacts == ensemble.kept_forces.size and d.groups == 4 * 2
+    np.testing.assert_array_equal(
+        d.f, force_distribution(ensemble.kept_forces, rows=slice(None)).f)
+    with pytest.raises(ValueError, match="kept no row's forces: solve it with keep_rows"):
+        force_distribution(solve_ensemble(column, 4))
+    with pytest.raises(ValueError, match="rows must be None for an ensemble"):
+        force_distribution(ensemble, rows=[0])
