@@ -118,7 +118,9 @@ def check_array(
         raise ValueError(f"{name} must be finite, in {rng}{suffix}; got a nan or inf")
     below = arr <= lo if lo_open else arr < lo
     if np.any(below) or np.any(arr > hi):
-        raise ValueError(f"{name} must lie in {rng}{suffix}; got {arr.min():g} .. {arr.max():g}")
+        got = (f"{arr.min():g}" if arr.min() == arr.max() else
+               f"{arr.min():g} .. {arr.max():g}")
+        raise ValueError(f"{name} must lie in {rng}{suffix}; got {got}")
     return arr
 
 

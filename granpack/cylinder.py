@@ -107,4 +107,7 @@ class Cylinder:
         Keywords go to :class:`MeanField3D` (theta, k_r, k_n, rho, approx); g is the
         cylinder's.
         """
+        if "g" in kwargs:
+            raise TypeError(f"meanfield takes g from the cylinder (g = {self.g:g} m/s^2); "
+                            f"make the Cylinder with g={kwargs['g']!r} instead")
         return MeanField3D(self.R, self.r_a, self.phi, self.eps, g=self.g, **kwargs)

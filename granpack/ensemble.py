@@ -34,7 +34,7 @@ from functools import cached_property
 import numpy as np
 
 from . import sweep
-from .checks import ModelLimitError, check_choice, check_int
+from .checks import ModelLimitError, check_array, check_choice, check_int
 from .geometry import Column2D, check_limits
 from .loads import LOADS, check_top_load, top_distribution
 from .network import first_tension
@@ -156,6 +156,10 @@ class Ensemble:
     def quantile(self, q: float | np.ndarray) -> np.ndarray:
         """Quantile(s) ``q`` in [0, 1] of the vertical load over the packings still valid
         at each depth, N; nan where none is."""
+        arr = np.asarray(q)
+        if arr.dtype == bool or arr.dtype.kind not in "iuf":
+            raise TypeError(f"q must be a quantile in [0, 1] or an array of them; got {q!r}")
+        check_array("q", arr, 0.0, 1.0)
         held = np.where(np.arange(self.column.layers)[None, :] < self.valid_layers[:, None],
                         self.vertical_load, np.nan)
         out = np.full((*np.shape(q), self.column.layers), np.nan)
@@ -262,6 +266,9 @@ MAX_KEPT_ROWS = 64
 def _check_rows(rows: Sequence[int] | None, layers: int) -> np.ndarray | None:
     if rows is None:
         return None
+    if isinstance(rows, str | bytes) or not isinstance(rows, Sequence | np.ndarray):
+        raise TypeError(f"keep_rows must be a sequence of rows in [0, {layers - 1}] (e.g. "
+                        f"[{layers // 2}]); got {rows!r}")
     picked = sorted({check_int("keep_rows", r, 0, layers - 1) for r in rows})
     if len(picked) > MAX_KEPT_ROWS:
         raise ValueError(f"keep_rows must name at most {MAX_KEPT_ROWS} rows; got {len(picked)}")

@@ -48,6 +48,8 @@ def top_load(column: Column2D, load: str, grain_weights: float) -> float:
     top-layer particle (``column.particle_weights[0]``): "uniform" loads all m of them,
     "point" one particle's worth (shared by the two central ones for even m).
     """
+    if not isinstance(column, Column2D):
+        raise TypeError(f"column must be a Column2D; got {type(column).__name__}")
     load = check_choice("load", load, LOADS)
     grain_weights = check_real("grain_weights", grain_weights, 0.0, 1e300)
     if load == "none":

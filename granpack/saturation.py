@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from .checks import check_int, check_real
+from .constants import MIN_GRAIN_SIZE
 from .data import SaturationData
 from .fitting import Fit, fit_meanfield3d
 from .geometry import Column2D
@@ -75,7 +76,12 @@ def saturation_lines(column: Column2D, r_ratio: float,
     """
     r_ratio = check_real("r_ratio", r_ratio, 1.0, 1000.0, lo_open=True)
     D_max = check_real("D_max", D_max, 0.0, 100.0, lo_open=True, unit="m")
-    radii = dict(GRAIN_RADII if grain_radii is None else grain_radii)
+    if grain_radii is not None and not (isinstance(grain_radii, Mapping) and grain_radii):
+        kind = ValueError if isinstance(grain_radii, Mapping) else TypeError
+        raise kind(f"grain_radii must map at least one label to a mean grain radius, m; "
+                   f"got {grain_radii!r}")
+    radii = {label: check_real(f"grain_radii[{label!r}]", r_a, MIN_GRAIN_SIZE, 1e3, unit="m")
+             for label, r_a in (GRAIN_RADII if grain_radii is None else grain_radii).items()}
     # The marked containers are refused here if eq. (18) refuses them, friction or not.
     marked = {label: MeanField3D.from_column(column, r_ratio * r_a, r_a)
               for label, r_a in radii.items()}

@@ -80,6 +80,8 @@ def janssen_column(column: Column2D, top_load: float = 0.0, K: float | None = No
     (total, N, in [0, 1e12]) spread as a surcharge ``P0 = top_load / area``. ``K`` is the
     lateral pressure ratio; None takes Jaky's ``1 - sin(eps)``.
     """
+    if not isinstance(column, Column2D):
+        raise TypeError(f"column must be a Column2D; got {type(column).__name__}")
     top_load = check_real("top_load", top_load, 0.0, MAX_TOP_LOAD, unit="N")
     s = slab(column)
     k = k_jaky(column.eps) if K is None else K
