@@ -387,7 +387,7 @@ class Pile:
                 "c_pl[4] c_pl[5] c_pl[6] c_pl[7]",
                 "dump_modify pairs format float %.17g",
                 "run 0 post no", "undump pairs", "run 0 post no"])
-            pairs = np.loadtxt(path, skiprows=9, ndmin=2) if self.rank == 0 else np.zeros((0, 9))
+            pairs = _pairs_dumped(path) if self.rank == 0 else np.zeros((0, 9))
             lmp.commands_list(["uncompute pl", "uncompute pid"])
         x = self.positions()
         pairs = pairs.reshape(-1, 9)
@@ -575,3 +575,13 @@ def _frozen(a: Any) -> np.ndarray:
     a = np.array(a)
     a.setflags(write=False)
     return a
+
+
+def _pairs_dumped(path: str) -> np.ndarray:
+    """The rows of a LAMMPS local dump at ``path`` (its 9 header lines skipped), (n, 9):
+    none, without numpy's warning naming the temporary file, when no pair touches."""
+    with open(path) as dump:
+        rows = dump.read().splitlines()[9:]
+    if not rows:
+        return np.zeros((0, 9))
+    return np.loadtxt(rows, ndmin=2)

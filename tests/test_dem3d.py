@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ import pytest
 
 import granpack as gp
 from granpack import dem3d, lammps_engine
-from granpack.contactkinds import KINDS
+from granpack.contactkinds import GRAIN_GRAIN, KINDS
 from granpack.cylinder import Cylinder
 from granpack.lammps_engine import mpiexec
 
@@ -185,3 +186,14 @@ def test_an_unknown_rain_is_refused_by_name(monkeypatch) -> None:
     monkeypatch.setattr(lammps_engine, "RAIN", "hail")
     with pytest.raises(ValueError, match="RAIN"):
         dem3d.simulate(Cylinder(1e-2, 1e-3, 10.0, 20.0, spheres=10))
+
+
+def test_a_pile_with_no_grain_pair_touching_warns_of_nothing():
+    """Eight spheres poured apart: LAMMPS dumps no pair, and numpy's loadtxt warned of an
+    empty file, naming the run's temporary folder."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        run = dem3d.simulate(Cylinder(0.005, 1e-3, 15.0, 15.0, spheres=8), protocol="poured",
+                             fills=[8])
+    assert not np.any(run.contacts["kind"] == GRAIN_GRAIN)  # the case it is about
+    assert np.all(run.contacts["normal"] >= 0.0)  # the walls and base hold them
