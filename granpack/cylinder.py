@@ -35,7 +35,9 @@ class Cylinder:
     R : float
         Container radius, m, in (0, 1].
     r_a : float
-        Mean sphere radius, m, in [1e-6, R / 2]: R / r_a at least ``MIN_RATIO``.
+        Mean sphere radius, m, in [1e-6, R / 2]: R / r_a at least ``MIN_RATIO``. The
+        mean-field model of it (:meth:`meanfield`) needs R / r_a at least 1 + sqrt(3)
+        (eq. 18) and refuses a narrower one.
     phi : float
         Wall friction angle, degrees, in [0, 90): grain-wall Coulomb coefficient tan(phi).
     eps : float

@@ -117,13 +117,20 @@ def narrowest_radius(r_a: float, r_m: float, approx: bool = False) -> float:
     """The smallest container radius eq. (18) accepts, m: delta = sqrt(3).
 
     ``R = r_a + sqrt(3) r_m`` with the exact delta = (R - r_a) / r_m, ``sqrt(3) r_m``
-    with the paper's delta = R / r_m (``approx``); r_a, r_m in m, each in [1e-6, 1e3].
-    Narrower containers would have a border rate above 1.
+    with the paper's delta = R / r_m (``approx``); r_a, r_m in m, each in [1e-6, 1e3],
+    and R at most 1e3 m (ModelLimitError). Narrower containers would have a border rate
+    above 1.
     """
     r_a = check_real("r_a", r_a, MIN_GRAIN_SIZE, 1e3, unit="m")
     r_m = check_real("r_m", r_m, MIN_GRAIN_SIZE, 1e3, unit="m")
+    if not isinstance(approx, bool):
+        raise TypeError(f"approx must be True or False; got {approx!r}")
     # One ulp wider, so that border_rate accepts the radius returned after rounding.
-    return float(np.nextafter((0.0 if approx else r_a) + SQRT3 * r_m, np.inf))
+    R = float(np.nextafter((0.0 if approx else r_a) + SQRT3 * r_m, np.inf))
+    if R > 1e3:  # the model's largest container (border_rate, MeanField3D)
+        raise ModelLimitError(f"the narrowest container for r_a = {r_a:g} m, r_m = {r_m:g} m "
+                              f"is R = {R:.6g} m, past the model's 1000 m")
+    return R
 
 
 def _border_rate(delta: float) -> float:

@@ -49,3 +49,12 @@ def test_what_the_refusals_guard_still_works():
     view = gp.saturation_lines(COLUMN, 10.0, grain_radii={"2 mm": 1e-3})
     assert [line.label for line in view.lines] == ["2 mm"]
     assert CYLINDER.meanfield(theta=50.0).g == CYLINDER.g
+
+
+def test_the_narrowest_container_is_one_the_model_takes():
+    with pytest.raises(TypeError, match="approx must be True or False"):
+        gp.narrowest_radius(1e-3, 1e-3, "no")
+    with pytest.raises(gp.ModelLimitError, match="past the model's 1000 m"):
+        gp.narrowest_radius(1e3, 1e3)  # 2732 m, which border_rate refuses
+    R = gp.narrowest_radius(1e-3, 1e-3)
+    assert gp.border_rate(R, 1e-3, 1e-3) <= 1.0
