@@ -82,7 +82,8 @@ def _check_packings(column: Column2D, seeds: np.ndarray, radii: np.ndarray) -> N
 
 
 class Ensemble:
-    """The base curves of K seeded packings of one column, and their statistics.
+    """The base curves of K seeded packings of one column (each solved by eq. 5 and 7),
+    and their statistics.
 
     Attributes
     ----------

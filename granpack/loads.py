@@ -42,7 +42,9 @@ def check_top_load(load: str, top_load: float) -> float:
 
 
 def top_load(column: Column2D, load: str, grain_weights: float) -> float:
-    """Total external load on the top layer, N, for a load counted in grain weights.
+    """Total external load on the top layer, N, for a load counted in grain weights: the
+    external load sum f of eq. (13)-(14), spread over the top (Fig. 3b, 4) or on its
+    centre (Fig. 3c).
 
     ``grain_weights`` (>= 0) is the load on each loaded top particle in weights of one
     top-layer particle (``column.particle_weights[0]``): "uniform" loads all m of them,

@@ -49,7 +49,8 @@ def first_tension(tension_rows: np.ndarray) -> int:
 
 
 class Network2D:
-    """The solved force network of a :class:`Column2D` under one top load.
+    """The solved force network of a :class:`Column2D` under one top load: every
+    border particle balanced by eq. (5), every internal one by eq. (7).
 
     Attributes (all in newtons)
     ---------------------------
@@ -186,7 +187,8 @@ def solve_network(column: Column2D, load: str = "none", top_load: float = 0.0) -
 
 @dataclass(frozen=True)
 class BaseCurve:
-    """The base load of every column height, without the contact forces (N).
+    """The base load of every column height, without the contact forces (N): the same
+    rows of eq. (5) and (7) as :class:`Network2D`, each row's vertical load eq. (8)'s sum.
 
     ``vertical_load`` and ``wall_friction`` have shape (layers,), as in
     :class:`Network2D`; ``tension_rows`` marks the rows with a negative contact force,

@@ -74,7 +74,9 @@ def hydrostatic_pressure(column: Column2D, top_load: float = 0.0) -> np.ndarray:
 
 
 def janssen_column(column: Column2D, top_load: float = 0.0, K: float | None = None) -> np.ndarray:
-    """Janssen's base pressure under each layer of ``column``, Pa, shape (layers,).
+    """Janssen's base pressure under each layer of ``column``, Pa, shape (layers,): the
+    paper's reference for the silo effect (Janssen 1895, its introduction), beside the
+    model's eq. (5)-(7) and (12)-(15).
 
     ``sigma_v`` of the column's slab (:func:`slab`) at each row's depth, the top load
     (total, N, in [0, 1e12]) spread as a surcharge ``P0 = top_load / area``. ``K`` is the
