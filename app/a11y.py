@@ -9,7 +9,8 @@ part in, whenever the page changes:
 * the tabs of a tab strip become the ARIA tab pattern: ``role="tablist"``, ``"tab"``
   (``aria-selected``, one tab stop) and ``"tabpanel"``; arrow keys, Home and End move
   between tabs, Enter or Space opens one; a hidden panel is ``inert``;
-* every control's handle and box is named by its label (``labels``);
+* every control's handle and box is named by its label (``labels``), and a button
+  its hover title (``titles``: the preset buttons, Bokeh's own, have none);
 * the page's main column is the ``main`` landmark, and a pane that scrolls (a long
   legend or notice) is a region the keyboard reaches;
 * a part marked :data:`DIMMED_CLASS` (a lesson's pictures before "Show me") is
@@ -137,6 +138,11 @@ _RENDER = f"""
         }
         for (const [css, label] of Object.entries(data.labels))
           for (const host of root.querySelectorAll(`.${css}`)) name(host, label);
+        for (const [css, title] of Object.entries(data.titles))
+          for (const host of root.querySelectorAll(`.${css}`)) {
+            const button = (host.shadowRoot || host).querySelector("button");
+            if (button && !button.title) button.title = title;
+          }
       }
     };
     let pending = false;
@@ -190,6 +196,7 @@ class Access(ReactiveHTML):
     """Roles, names, keys and the focus ring of the page (see the module)."""
 
     labels = param.Dict(default={}, doc="Each control's name, by its CSS class.")
+    titles = param.Dict(default={}, doc="Each button's hover title, by its CSS class.")
     focus_css = param.String(FOCUS_CSS)
 
     _template = '<div id="access"></div>'

@@ -55,6 +55,13 @@ WRAP_BUTTONS = (".bk-btn-group { flex-wrap: wrap; } "
 LIGHT_BUTTON = (".bk-btn-light { background-color: #f3f3f3; color: #1a1d21; } "
                 ".bk-btn-light:hover { background-color: #e2e2e2; }")
 
+#: The look of Panel's primary buttons (its blue, 5.2:1 under white text), on Bokeh's own
+#: buttons (the presets'): Bokeh's lighter blue holds white text at 3.6:1 only.
+PRIMARY_BUTTON = (".bk-btn.bk-btn-primary { background-color: var(--panel-primary-color, "
+                  "#0072b5); border: 1.2px solid transparent; color: #fff; } "
+                  ".bk-btn.bk-btn-primary:hover { background-color: #005e96; } "
+                  ".bk-btn:active { transform: scale(0.98); }")
+
 #: A focus ring of 3 px in a dark orange (5.4:1 on white) around whatever the keyboard
 #: reaches, inside every shadow root; the number boxes' 8 px spin buttons are hidden
 #: (arrow keys step the value) so that a control is one tab stop, not three.

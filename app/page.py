@@ -10,18 +10,23 @@ from __future__ import annotations
 
 import html
 from collections.abc import Callable
+from contextlib import nullcontext
 from functools import partial
 from typing import Any
 
 import panel as pn
 import param
 from bokeh.document import Document
+from bokeh.events import ButtonClick
+from bokeh.models import Button as BokehButton
+from bokeh.models import Div as BokehDiv
+from bokeh.models import Row as BokehRow
 from panel.io.state import set_curdoc
 
 from . import serving
 from .a11y import PICTURES_CLASS, Access
 from .about import gloss, help_text
-from .bokeh_css import FLEXBOX_INNER, NARROW_TABS, WRAP_BUTTONS
+from .bokeh_css import FLEXBOX_INNER, NARROW_TABS, PRIMARY_BUTTON, WRAP_BUTTONS
 from .controls import (
     CONTROLS,
     FIG7_CONTROLS,
@@ -384,16 +389,30 @@ def _fig7_controls(explorer: Explorer,
     return [*items, progress]
 
 
-def _header(explorer: Explorer) -> pn.Row:
+def preset_titles(explorer: Explorer) -> dict[str, str]:
+    """Each preset button's hover title (its figure's), by the button's CSS class: the
+    page's access layer gives the buttons their titles (``Access.titles``)."""
+    return {f"preset-{key}": preset["title"] for key, preset in explorer.presets.items()}
+
+
+#: The preset buttons wrap in their row, as the header's parts do in the header.
+PRESETS_ROW_CSS = ":host { flex-wrap: wrap; }"
+
+
+def _header(explorer: Explorer) -> pn.FlexBox:
+    # The presets are Bokeh's own buttons in one row of Bokeh's: as Panel's buttons,
+    # each with its hover title, they cost a page about 16 ms of models and messages.
     buttons = []
     for key, preset in explorer.presets.items():
         # "Fig." once before the buttons, each button its figure's number.
-        button = pn.widgets.Button(label=preset["label"].removeprefix("Fig. "),
-                                   description=preset["title"],
-                                   color="primary", css_classes=[f"preset-{key}"],
-                                   stylesheets=[PROJECTOR_CSS], margin=(3, 3))
+        button = BokehButton(label=preset["label"].removeprefix("Fig. "),
+                             button_type="primary", css_classes=[f"preset-{key}"],
+                             stylesheets=[PROJECTOR_CSS, PRIMARY_BUTTON], margin=(3, 3))
         button.on_click(partial(_apply_preset, explorer, key))
         buttons.append(button)
+    # "Fig." in the buttons' row: where the row wraps under the title, it goes with them.
+    fig = BokehDiv(text="<b style='font-size:16px'>Fig.</b>", margin=(10, 2, 0, 4))
+    presets = pn.pane.Bokeh(BokehRow(fig, *buttons, stylesheets=[PRESETS_ROW_CSS]), margin=0)
     # The page's one heading; the model it draws is named in the pictures' about texts.
     title = pn.pane.HTML(
         "<h1 style='font-size:22px;font-weight:700;color:#1d2b3a;margin:0'"
@@ -402,14 +421,16 @@ def _header(explorer: Explorer) -> pn.Row:
         margin=(6, 10), styles={"flex": "1 1 220px"},
     )
     # The buttons wrap under the title where the screen is narrow.
-    return pn.FlexBox(title, pn.pane.HTML("<b style='font-size:16px'>Fig.</b>",
-                                          margin=(10, 2, 0, 4)), *buttons,
+    return pn.FlexBox(title, presets,
                       flex_wrap="wrap", align_items="flex-start", sizing_mode="stretch_width",
                       styles={"border-bottom": "1px solid #ddd"})
 
 
-def _apply_preset(explorer: Explorer, key: str, event: param.parameterized.Event) -> None:
-    with pn.io.hold():
+def _apply_preset(explorer: Explorer, key: str, event: ButtonClick) -> None:
+    # A Bokeh button's callback: Panel's current document is set here, for the redraw
+    # to go out in one message (as a Panel widget's callback has it set).
+    doc = event.model.document if event.model is not None else None
+    with set_curdoc(doc) if doc is not None else nullcontext(), pn.io.hold():
         explorer.apply_preset(key)
 
 
@@ -543,7 +564,9 @@ def make_page(query: dict[str, str], views: Views | None = None, solver: Solver 
                       stylesheets=[NARROW_CSS])
     labels = {f"control-{name}": widget_label(explorer, name) for name in CONTROLS}
     labels["fit-file"] = "Curve file to fit (CSV)"
-    page = pn.Column(_header(explorer), body, Access(labels=labels), sizing_mode="stretch_both",
+    page = pn.Column(_header(explorer), body,
+                     Access(labels=labels, titles=preset_titles(explorer)),
+                     sizing_mode="stretch_both",
                      stylesheets=[PAGE_CSS], css_classes=["page"])
     page.lessons = LessonPlace(lessoned, explorer, page[0], main, pictures, plots, keys)
     page.explorer = explorer  # for tests and benchmarks that drive the page

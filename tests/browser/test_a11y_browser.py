@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 from axe_playwright_python.sync_playwright import Axe
-from playwright.sync_api import Browser, Page
+from playwright.sync_api import Browser, Page, expect
 
 from tests.browser.test_page_browser import LAPTOP, STATUS, opened
 from tests.harness import FIND_DEEP
@@ -213,5 +213,26 @@ def test_a_controls_help_opens_by_keyboard_and_by_hover_and_escape_hides_it(brow
         assert page.evaluate(HELP, "control-eps")["shown"]  # the pointer opens them again
         page.mouse.move(LAPTOP["width"] - 5, LAPTOP["height"] - 5)
         assert not page.evaluate(HELP, "control-eps")["shown"]
+    finally:
+        page.context.close()
+
+
+@pytest.mark.browser
+def test_each_preset_button_is_described_by_its_figures_title(browser: Browser, server):
+    """The presets are Bokeh's own buttons, which have no hover title: the access layer
+    gives each its figure's title, for the pointer and a screen reader, and the keyboard
+    presses one as the pointer does."""
+    from app.explorer import Explorer
+
+    titles = {f"preset-{key}": preset["title"] for key, preset in Explorer().presets.items()}
+    page = opened(browser, server, LAPTOP)
+    try:
+        for css, title in titles.items():
+            button = page.locator(f".{css} button")
+            expect(button).to_have_attribute("title", title)
+            expect(button).to_have_accessible_description(title)
+        page.locator(".preset-fig4 button").focus()
+        page.keyboard.press("Enter")
+        expect(page.locator(".notice")).to_contain_text("Fig. 4", use_inner_text=True)
     finally:
         page.context.close()
