@@ -24,8 +24,9 @@ class ModelLimitError(ValueError):
 
 
 def _interval(lo: float, hi: float, lo_open: bool, hi_open: bool) -> str:
-    left = "(" if lo_open else "["
-    right = ")" if hi_open else "]"
+    # An infinite end is never in the interval: [0, inf), not [0, inf].
+    left = "(" if lo_open or lo == -math.inf else "["
+    right = ")" if hi_open or hi == math.inf else "]"
     return f"{left}{lo:g}, {hi:g}{right}"
 
 

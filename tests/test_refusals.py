@@ -58,3 +58,9 @@ def test_the_narrowest_container_is_one_the_model_takes():
         gp.narrowest_radius(1e3, 1e3)  # 2732 m, which border_rate refuses
     R = gp.narrowest_radius(1e-3, 1e-3)
     assert gp.border_rate(R, 1e-3, 1e-3) <= 1.0
+
+
+def test_a_range_with_no_upper_end_is_written_open():
+    """[0, inf) m: an infinite depth is refused, so the range does not hold it."""
+    with pytest.raises(ValueError, match=re.escape("z must be finite, in [0, inf) m")):
+        gp.janssen_pressure(np.inf, 0.1, 1500.0, 0.27, 0.5)
