@@ -271,8 +271,8 @@ def test_pressure_from_mass() -> None:
 @pytest.mark.parametrize(
     ("args", "kwargs", "exc", "pattern"),
     [
-        ((-1.0, 0.1), {}, ValueError, r"mass_kg must lie in \[0, inf\] kg"),
-        ((1.0, 0.0), {}, ValueError, r"D_m must lie in \(0, inf\] m"),
+        ((-1.0, 0.1), {}, ValueError, r"mass_kg must lie in \[0, inf\) kg"),
+        ((1.0, 0.0), {}, ValueError, r"D_m must lie in \(0, inf\) m"),
         ((1.0, math.nan), {}, ValueError, "D_m must be finite"),
         ((math.inf, 0.1), {}, ValueError, "mass_kg must be finite"),
         ((1.0, "x"), {}, TypeError, "D_m must be a real number"),

@@ -247,7 +247,7 @@ GOOD = {"z": 1.0, "D": D, "rho": RHO, "mu_w": MU, "K": K, "P0": 0.0, "geometry":
         ("P0", math.nan, ValueError, "P0 must be a finite number"),
         ("P0", math.inf, ValueError, "P0 must be a finite number"),
         ("P0", "0", TypeError, "P0 must be a real number"),
-        ("z", -1.0, ValueError, r"z must lie in \[0, inf\] m"),
+        ("z", -1.0, ValueError, r"z must lie in \[0, inf\) m"),
         ("z", [1.0, math.nan], ValueError, "z must be finite"),
         ("z", math.inf, ValueError, "z must be finite"),
         ("z", "deep", TypeError, "z must be a real number"),
