@@ -301,7 +301,7 @@ class LessonPlace:
     value out (a lesson's address holds only those moved off its step).
     """
 
-    def __init__(self, link: LessonLink, explorer: Explorer, header: pn.FlexBox,
+    def __init__(self, link: LessonLink, explorer: Explorer, header: pn.Row,
                  main: pn.Column, pictures: pn.viewable.Viewable, plots: pn.Tabs,
                  keys: list[str]) -> None:
         self.explorer, self.main, self.pictures = explorer, main, pictures

@@ -397,11 +397,14 @@ def preset_titles(explorer: Explorer) -> dict[str, str]:
 
 #: The preset buttons wrap in their row, as the header's parts do in the header.
 PRESETS_ROW_CSS = ":host { flex-wrap: wrap; }"
+#: The header: a Panel row that wraps (a Panel FlexBox, a component of Panel's own
+#: template, costs a page about 5 ms more to make and send).
+HEADER_CSS = ":host { flex-wrap: wrap; align-items: flex-start; }"
 
 
-def _header(explorer: Explorer) -> pn.FlexBox:
+def _header(explorer: Explorer) -> pn.Row:
     # The presets are Bokeh's own buttons in one row of Bokeh's: as Panel's buttons,
-    # each with its hover title, they cost a page about 16 ms of models and messages.
+    # each with its hover title, they cost a page 10-16 ms more of models and messages.
     buttons = []
     for key, preset in explorer.presets.items():
         # "Fig." once before the buttons, each button its figure's number.
@@ -421,9 +424,8 @@ def _header(explorer: Explorer) -> pn.FlexBox:
         margin=(6, 10), styles={"flex": "1 1 220px"},
     )
     # The buttons wrap under the title where the screen is narrow.
-    return pn.FlexBox(title, presets,
-                      flex_wrap="wrap", align_items="flex-start", sizing_mode="stretch_width",
-                      styles={"border-bottom": "1px solid #ddd"})
+    return pn.Row(title, presets, sizing_mode="stretch_width", stylesheets=[HEADER_CSS],
+                  styles={"border-bottom": "1px solid #ddd"})
 
 
 def _apply_preset(explorer: Explorer, key: str, event: ButtonClick) -> None:
