@@ -453,3 +453,12 @@ def test_the_silo_leads_with_the_floor_pressure_by_en_1991_4():
     assert f"{16e3 / 9.81:,.0f} kg/m³ (sand's own" in html.unescape(view.headline.object)
     assert e.request("grain_mm", 5.0)
     assert "5 mm across" in html.unescape(view.headline.object)
+
+
+def test_a_note_has_its_corner_before_any_plot_range_is_set():
+    """No range yet (start == end) or no width: the note goes to its usual corner, with
+    no division by a range of zero."""
+    curve = [(np.array([1.0, 2.0]), np.array([0.0, 0.0]))]
+    lines = basecurve.NO_SATURATION_NOTE
+    assert basecurve.note_corner(curve, 2.0, (0.0, 0.0), lines) == "bottom"
+    assert basecurve.note_corner(curve, 0.0, (0.0, 1.0), lines) == "bottom"

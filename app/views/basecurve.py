@@ -96,6 +96,8 @@ def note_corner(curves: Sequence[tuple[np.ndarray, np.ndarray]], x_end: float,
     width = (NOTE_CHAR_PX * max(map(len, lines)) + NOTE_GAP_PX) / SMALLEST_FRAME_PX[0]
     height = (NOTE_LINE_PX * len(lines) + NOTE_GAP_PX) / SMALLEST_FRAME_PX[1]
     lo, hi = y_range
+    if not hi > lo or not x_end > 0.0:  # no plot to place it in yet
+        return "bottom"
     grid = np.linspace(0.0, 1.0, 401)  # of the plot's width
     for corner, (x0, x1), (y0, y1) in (("bottom", (1 - width, 1), (0, height)),
                                       ("top", (0, width), (1 - height, 1))):
