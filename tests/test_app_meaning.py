@@ -462,3 +462,38 @@ def test_a_note_has_its_corner_before_any_plot_range_is_set():
     lines = basecurve.NO_SATURATION_NOTE
     assert basecurve.note_corner(curve, 2.0, (0.0, 0.0), lines) == "bottom"
     assert basecurve.note_corner(curve, 0.0, (0.0, 1.0), lines) == "bottom"
+
+
+@pytest.mark.parametrize("query", [
+    {},  # the default scene: under the line, the curves still rising
+    {"m": 5, "layers": 5000},  # levelled off at the line, the mean field just over it
+    {"phi": 30.0, "layers": 3000},
+    {"load": "uniform", "magnitude": 300.0},  # coming down onto the line from above
+])
+def test_the_saturation_label_lies_clear_of_every_curve_on_a_phones_plot(query):
+    """The label "saturation ... Pa" at the plot's right end: no curve but its own line
+    runs through its box as a phone's plot draws it (in a deep, narrow column the mean
+    field ran through it)."""
+    e = Explorer()
+    for name, value in query.items():
+        assert e.request(name, value)
+    view = e.views.basecurve
+    texts = view.texts.data
+    k = next(i for i, t in enumerate(texts["text"]) if t.startswith("saturation "))
+    frame_w, frame_h = basecurve.SMALLEST_FRAME_PX
+    width = basecurve.NOTE_CHAR_PX * len(texts["text"][k]) / frame_w
+    height = basecurve.NOTE_LINE_PX / frame_h
+    x_end = view.x.range.end
+    lo, hi = view.y.range.start, view.y.range.end
+    at = (texts["y"][k] - lo) / (hi - lo)
+    y0, y1 = (at, at + height) if texts["baseline"][k] == "bottom" else (at - height, at)
+    assert 0.0 <= y0 and y1 <= 1.0  # on the plot
+    x0 = texts["x"][k] / x_end - width
+    for label, xs, ys in zip(view.curves.data["label"], view.curves.data["xs"],
+                             view.curves.data["ys"], strict=True):
+        if label == SATURATION:
+            continue
+        dense = np.linspace(xs[0], xs[-1], 4 * max(len(xs), 100))
+        x = dense / x_end
+        y = (np.interp(dense, xs, ys) - lo) / (hi - lo)
+        assert not ((x >= x0) & (y >= y0) & (y <= y1)).any(), (query, label)

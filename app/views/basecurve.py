@@ -95,25 +95,66 @@ def note_corner(curves: Sequence[tuple[np.ndarray, np.ndarray]], x_end: float,
     high at once."""
     width = (NOTE_CHAR_PX * max(map(len, lines)) + NOTE_GAP_PX) / SMALLEST_FRAME_PX[0]
     height = (NOTE_LINE_PX * len(lines) + NOTE_GAP_PX) / SMALLEST_FRAME_PX[1]
-    lo, hi = y_range
-    if not hi > lo or not x_end > 0.0:  # no plot to place it in yet
-        return "bottom"
-    grid = np.linspace(0.0, 1.0, 401)  # of the plot's width
-    for corner, (x0, x1), (y0, y1) in (("bottom", (1 - width, 1), (0, height)),
-                                      ("top", (0, width), (1 - height, 1))):
-        inside = (grid >= x0) & (grid <= x1)
-        clear = True
-        for xs, ys in curves:
-            y = (np.interp(grid * x_end, xs, ys, left=np.nan, right=np.nan) - lo) / (hi - lo)
-            # A segment between two samples passes the box if its span meets the box's.
-            a, b = y[:-1], y[1:]
-            spans = inside[:-1] & inside[1:] & (np.fmax(a, b) >= y0) & (np.fmin(a, b) <= y1)
-            if spans.any():
-                clear = False
-                break
-        if clear:
+    for corner, xs, ys in (("bottom", (1 - width, 1), (0, height)),
+                           ("top", (0, width), (1 - height, 1))):
+        if not _crossed(curves, x_end, y_range, xs, ys):
             return corner
     return "bottom"
+
+
+def label_place(curves: Sequence[tuple[np.ndarray, np.ndarray]], x_end: float,
+                y_range: tuple[float, float], level: float, text: str) -> tuple[float, str]:
+    """Where a label of ``text`` for the line at ``level`` (Pa), at the plot's right end,
+    lies clear of ``curves`` on the smallest plot: its height, Pa, and its baseline.
+
+    On its line, over it ("bottom") or under it ("top"), where either is clear; else
+    just over every curve there, or just under them, where the plot has room: in a
+    deep, narrow column the curves level off at the line, the mean field just over it
+    and the network just under it. On its line, over it, if nothing is clear."""
+    width = (NOTE_CHAR_PX * len(text) + NOTE_GAP_PX) / SMALLEST_FRAME_PX[0]
+    height = (NOTE_LINE_PX + NOTE_GAP_PX) / SMALLEST_FRAME_PX[1]
+    gap = NOTE_GAP_PX / SMALLEST_FRAME_PX[1]
+    lo, hi = y_range
+    if not hi > lo or not x_end > 0.0:
+        return level, "bottom"
+    at = (level - lo) / (hi - lo)
+    span = (1 - width, 1)
+    for baseline, ys in (("bottom", (at, at + height)), ("top", (at - height, at))):
+        if not _crossed(curves, x_end, y_range, span, ys):
+            return level, baseline
+    # The curves near the line there (within two labels' height of it), in the plot's
+    # height: the label goes over the highest of them, or under the lowest.
+    grid = np.linspace(span[0], span[1], 101) * x_end
+    there = np.concatenate([(np.interp(grid, xs, ys, left=np.nan, right=np.nan) - lo)
+                            / (hi - lo) for xs, ys in curves])
+    near = there[np.abs(there - at) <= 2 * height]
+    top, bottom = float(near.max()), float(near.min())  # a box was crossed: some are near
+    if top + gap + height <= 1.0:
+        return lo + (top + gap) * (hi - lo), "bottom"
+    if bottom - gap - height >= 0.0:
+        return lo + (bottom - gap) * (hi - lo), "top"
+    return level, "bottom"
+
+
+def _crossed(curves: Sequence[tuple[np.ndarray, np.ndarray]], x_end: float,
+             y_range: tuple[float, float], box_x: tuple[float, float],
+             box_y: tuple[float, float]) -> bool:
+    """Whether a curve (layers, Pa) runs through the box of the plot's width and height
+    shares ``box_x``, ``box_y``; the plot's x runs from 0 to ``x_end``, its y over
+    ``y_range``. With no plot to place it in yet, none does."""
+    lo, hi = y_range
+    if not hi > lo or not x_end > 0.0:
+        return False
+    grid = np.linspace(0.0, 1.0, 401)  # of the plot's width
+    inside = (grid >= box_x[0]) & (grid <= box_x[1])
+    for xs, ys in curves:
+        y = (np.interp(grid * x_end, xs, ys, left=np.nan, right=np.nan) - lo) / (hi - lo)
+        # A segment between two samples passes the box if its span meets the box's.
+        a, b = y[:-1], y[1:]
+        if (inside[:-1] & inside[1:] & (np.fmax(a, b) >= box_y[0])
+                & (np.fmin(a, b) <= box_y[1])).any():
+            return True
+    return False
 
 
 class BaseCurvePlot(View):
@@ -307,9 +348,16 @@ class BaseCurvePlot(View):
         self._high = max(float(np.max(r[2])) for r in fitted)
         self.y.fit(self._low, self._high)
         texts = [(*label, "bottom", LABEL_LIFT) for label in self._labels(curves, last)]
+        y_range = (self.y.range.start, self.y.range.end)
+        drawn = [(r[0], np.asarray(r[1], float), np.asarray(r[2], float)) for r in rows]
         if curves.saturation is not None:
-            texts.append((last, curves.saturation, f"saturation {curves.saturation:,.0f} Pa",
-                          "bottom", LABEL_LIFT))
+            # Over its line, or under it where a curve runs over it (the mean field in a
+            # deep, narrow column): the curves level off there.
+            label = f"saturation {curves.saturation:,.0f} Pa"
+            at, side = label_place([(x, y) for name, x, y in drawn if name != SATURATION],
+                                   end, y_range, curves.saturation, label)
+            texts.append((last, at, label, side,
+                          LABEL_LIFT if side == "bottom" else -LABEL_LIFT))
         # The notes, in a corner no curve runs through, in lines that fit a phone's
         # plot: written across the plot, a line ran through them, and on a phone
         # they were cut at its left edge.
@@ -317,9 +365,7 @@ class BaseCurvePlot(View):
                  *(OTHER_LOADS_NOTE if not curves.compare and curves.load == "none"
                    and self._compare_loads else ())]
         if lines:
-            y_range = (self.y.range.start, self.y.range.end)
-            corner = note_corner([(np.asarray(r[1], float), np.asarray(r[2], float))
-                                  for r in rows], end, y_range, lines)
+            corner = note_corner([(x, y) for _, x, y in drawn], end, y_range, lines)
             texts.append((last, y_range[0], "\n".join(lines), "bottom", -NOTE_GAP_PX)
                          if corner == "bottom" else
                          (0.01 * end, y_range[1], "\n".join(lines), "top", NOTE_GAP_PX))
