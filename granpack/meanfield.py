@@ -377,7 +377,8 @@ def saturation_pressure(R: float, r_a: float, phi: float, eps: float, **kwargs) 
 def _check_saturates(one_minus_pq: float) -> None:
     if one_minus_pq <= 0.0:
         raise ModelLimitError(
-            "without wall friction (phi = 0, so p q = 1) nothing is lost to the walls and the "
+            "without wall friction (phi = 0, or so close to 0 that p q = 1 in double "
+            "precision) nothing is lost to the walls and the "
             "base pressure grows without bound: there is no saturation (eq. 15 needs phi > 0)"
         )
 

@@ -64,3 +64,10 @@ def test_a_range_with_no_upper_end_is_written_open():
     """[0, inf) m: an infinite depth is refused, so the range does not hold it."""
     with pytest.raises(ValueError, match=re.escape("z must be finite, in [0, inf) m")):
         gp.janssen_pressure(np.inf, 0.1, 1500.0, 0.27, 0.5)
+
+
+def test_a_wall_friction_too_small_for_double_precision_is_not_called_zero():
+    """phi = 5e-324 degrees loses nothing to the walls in double precision (p q = 1):
+    the refusal says so, not that phi is 0."""
+    with pytest.raises(gp.ModelLimitError, match="so close to 0 that p q = 1"):
+        _ = gp.MeanField3D(0.05, 1e-3, 5e-324, 15.0).saturation_pressure
