@@ -176,7 +176,7 @@ class Ensemble:
     def base_pressure(self) -> np.ndarray:
         """Base pressure of every packing, Pa, (K, layers): vertical load / base area
         (ModelLimitError past double precision, which only tension reaches)."""
-        return sweep.base_pressure(self.vertical_load, self._area, self.tension_rows)
+        return sweep.base_pressure(self.vertical_load, self._area, lambda: self.tension_rows)
 
     @property
     def mean_pressure(self) -> np.ndarray:

@@ -135,7 +135,7 @@ class Network2D:
         """Mean pressure on the base of a column that deep, Pa: vertical load / base area
         (ModelLimitError past double precision, which only tension reaches)."""
         return sweep.base_pressure(self.vertical_load, self.column.base_area,
-                                   self.tension.any(axis=1))
+                                   lambda: self.tension.any(axis=1))
 
     def with_top_load(self, top_load: float) -> Network2D:
         """The same column under another total top load, N, without a new solve."""
@@ -210,7 +210,7 @@ class BaseCurve:
         """Base pressure of a column that deep, Pa: vertical load / base area
         (ModelLimitError past double precision, which only tension reaches)."""
         return sweep.base_pressure(self.vertical_load, self.column.base_area,
-                                   self.tension_rows)
+                                   lambda: self.tension_rows)
 
 
 def base_curve(column: Column2D, load: str = "none", top_load: float = 0.0) -> BaseCurve:

@@ -35,6 +35,7 @@ compiled speed for one packing and for a million, without a second, vectorised c
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit
@@ -218,15 +219,18 @@ def overflow_error(layer: int, tension: np.ndarray, prefix: str = "",
     )
 
 
-def base_pressure(load: np.ndarray, area: float, tension: np.ndarray) -> np.ndarray:
+def base_pressure(load: np.ndarray, area: float,
+                  tension: Callable[[], np.ndarray]) -> np.ndarray:
     """``load / area``, Pa (loads in N by layer, last axis; area in m^2), refused
     (ModelLimitError) where it passes double precision: a force of 1e307 N, still
-    finite, over a base of 5e-3 m^2 is. ``tension`` marks the rows holding a tensile
-    contact, as for :func:`overflow_error`."""
+    finite, over a base of 5e-3 m^2 is. ``tension()`` marks the rows holding a tensile
+    contact, as for :func:`overflow_error`; it is asked for only then (a network's
+    forces under a new top load are not combined for its base pressure)."""
     with np.errstate(over="ignore"):
         p = np.asarray(load) / area
-    if not np.isfinite(p).all():
-        rows = np.isfinite(p).reshape(-1, p.shape[-1]).all(axis=0)
-        raise overflow_error(int(np.argmin(rows)), tension, what="the base pressure exceeds",
-                             unit="Pa")
+    finite = np.isfinite(p)
+    if not finite.all():
+        rows = finite.reshape(-1, p.shape[-1]).all(axis=0)
+        raise overflow_error(int(np.argmin(rows)), tension(),
+                             what="the base pressure exceeds", unit="Pa")
     return p
