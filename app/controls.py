@@ -15,7 +15,6 @@ the other controls are Panel's widgets, linked through ``param.watch``.
 
 from __future__ import annotations
 
-from contextlib import nullcontext
 from typing import Any
 
 import panel as pn
@@ -24,7 +23,6 @@ from bokeh.document import Document
 from bokeh.model import Model
 from bokeh.models import Div, Slider, Spinner
 from bokeh.models import Row as BokehRow
-from panel.io.state import set_curdoc
 
 from . import serving
 from .about import help_text
@@ -127,8 +125,7 @@ class EditableSlider(pn.viewable.Viewer):
     def _from_part(self, attr: str, old: Any, new: Any) -> None:
         if new == self.value:  # the other part, set from here: nothing to send
             return
-        doc = self.slider.document
-        with set_curdoc(doc) if doc is not None else nullcontext(), pn.io.hold():
+        with serving.held_in(self.slider.document):
             # the other part and the redraw reach the browser together
             self.value = new
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import html
 from collections.abc import Callable
-from contextlib import nullcontext
 from functools import partial
 from typing import Any
 
@@ -429,10 +428,7 @@ def _header(explorer: Explorer) -> pn.Row:
 
 
 def _apply_preset(explorer: Explorer, key: str, event: ButtonClick) -> None:
-    # A Bokeh button's callback: Panel's current document is set here, for the redraw
-    # to go out in one message (as a Panel widget's callback has it set).
-    doc = event.model.document if event.model is not None else None
-    with set_curdoc(doc) if doc is not None else nullcontext(), pn.io.hold():
+    with serving.held_in(event.model.document if event.model is not None else None):
         explorer.apply_preset(key)
 
 

@@ -25,6 +25,7 @@ only for the server's own Host and within the caps on sessions per address and i
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
 import gc
@@ -34,7 +35,7 @@ import os
 import sys
 import time
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING, Any
 
 import panel as pn
@@ -227,6 +228,15 @@ def schedule_on(doc: Document) -> Callable[[Callable[[], None]], None]:
         except (RuntimeError, ValueError):
             pass  # the session is gone: nobody is left to show it to
     return schedule
+
+
+@contextlib.contextmanager
+def held_in(doc: Document | None) -> Iterator[None]:
+    """In a Bokeh widget's callback: ``doc`` (its document, if it has one) as Panel's
+    current document and Panel's changes held, so that they go to the browser in one
+    message, as a Panel widget's callback sends them."""
+    with set_curdoc(doc) if doc is not None else contextlib.nullcontext(), pn.io.hold():
+        yield
 
 
 def when_drawn(callback: Callable[[], None], doc: Document | None = None) -> None:
