@@ -497,3 +497,11 @@ def test_the_saturation_label_lies_clear_of_every_curve_on_a_phones_plot(query):
         x = dense / x_end
         y = (np.interp(dense, xs, ys) - lo) / (hi - lo)
         assert not ((x >= x0) & (y >= y0) & (y <= y1)).any(), (query, label)
+
+
+def test_a_label_crossed_only_by_a_steep_line_keeps_its_place_on_its_line():
+    """A line that runs through the label's box between two of the samples the label
+    reads leaves no curve near the line to go over or under: the label stays on it."""
+    steep = (np.array([0.0, 99.5, 100.5, 101.0]), np.array([0.0, 0.0, 2e5, 2e5]))
+    at, side = basecurve.label_place([steep], 101.0, (0.0, 1e5), 5e4, "saturation 50 Pa")
+    assert (at, side) == (5e4, "bottom")

@@ -128,7 +128,9 @@ def label_place(curves: Sequence[tuple[np.ndarray, np.ndarray]], x_end: float,
     there = np.concatenate([(np.interp(grid, xs, ys, left=np.nan, right=np.nan) - lo)
                             / (hi - lo) for xs, ys in curves])
     near = there[np.abs(there - at) <= 2 * height]
-    top, bottom = float(near.max()), float(near.min())  # a box was crossed: some are near
+    if not near.size:  # only a steep line crossed a box, between two samples here
+        return level, "bottom"
+    top, bottom = float(near.max()), float(near.min())
     if top + gap + height <= 1.0:
         return lo + (top + gap) * (hi - lo), "bottom"
     if bottom - gap - height >= 0.0:
